@@ -1,0 +1,22 @@
+"""ilc-gym: iterative learning control on the Gymnasium interface.
+
+Importing the package registers the environments with Gymnasium:
+
+- ``ILCLinear-v0``: linear plants (the papers' identified models or the user's own).
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from ilc_gym.trial import History, run_campaign
+
+__all__ = ["History", "run_campaign"]
+__version__ = "0.1.0"
+
+_ENVS = {
+    "ILCLinear-v0": "ilc_gym.envs.linear:ILCLinearEnv",
+}
+
+for _env_id, _entry_point in _ENVS.items():
+    if _env_id not in registry:
+        # one episode is one trial: the step limit of 1 is the contract, not a truncation
+        register(id=_env_id, entry_point=_entry_point, max_episode_steps=None)

@@ -1,0 +1,1 @@
+"""Policy-free ILC agents: ``reset(reference, dt) -> command``, ``update(error) -> command``."""

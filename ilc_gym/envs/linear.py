@@ -1,0 +1,232 @@
+"""``ILCLinear-v0``: the trial contract on linear plants (the papers' models or the user's)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ilc_gym import plants as plants_mod
+from ilc_gym.envs.trial_env import TrialEnv
+from ilc_gym.references import make_reference
+
+__all__ = ["ILCLinearEnv"]
+
+_INJECTIONS = ("reference", "input")
+
+
+def _as_list(value: Any) -> list[Any]:
+    if isinstance(value, (list, tuple)):
+        if not value:
+            raise ValueError("plant list is empty")
+        return list(value)
+    return [value]
+
+
+def _resolve(spec: Any) -> tuple[Any, float | None, str | None]:
+    """(model, its natural dt or None, its name or None) of one plant spec."""
+    if isinstance(spec, str):
+        model, dt = plants_mod.named_plant(spec)
+        return model, dt, spec
+    plants_mod.as_scipy(spec)  # type and SISO check with a clear message
+    if plants_mod.is_discrete(spec):
+        own = getattr(spec, "dt", None)
+        return spec, (None if own is True or own is None else float(own)), None
+    return spec, None, None
+
+
+class ILCLinearEnv(TrialEnv):
+    """Iterative learning control on linear plants; one episode is one trial.
+
+    ## Description
+
+    A repetitive tracking task on one or more independent SISO linear channels. By default the
+    plant is paper 000's identified TT3000 joint loop (eq. 12, dt = 0.01 s) tracking the 10°
+    "cosine" turn; ``plant="crs465-jN"`` gives paper 002's CRS465 joint N (eq. 21, discretized
+    by zero-order hold at dt = 0.001 s) on paper 002's "harmonic" reference (eq. 22). Any scipy
+    ``lti``/``dlti`` or python-control model works too (continuous ones are discretized by ZOH
+    at ``dt``), and a list of plants gives n independent output channels.
+
+    ``reset()`` starts a trial from zero initial state; ``step(command)`` simulates the whole
+    trial at once: output sample k is at time k·dt and is exactly what
+    ``scipy.signal.dlsim`` gives for the discrete model (no hidden shifts).
+
+    With ``injection="reference"`` (default, the papers' choice) the command is the reference
+    given to the closed loop: y = T(q)·command. With ``injection="input"`` the command is a
+    feedforward added at the plant input: y = T(q)·r + G_in(q)·command, where T is ``plant``
+    (the closed loop from reference to output) and G_in is ``input_plant`` (from plant input to
+    output, including the feedback).
+
+    ## Action Space
+
+    ``Box(-limit, limit, shape=(p, n), float64)``: the full command trajectory of the trial,
+    time first. Values outside the safe range are clipped to it and counted in
+    ``info["clipped"]``. The default limit per channel is 10 × max|r| for
+    ``injection="reference"`` and 10 × max|r| / |G_in(1)| (DC gain) for ``"input"``.
+    A command of the wrong shape or containing NaN/inf raises ``ValueError`` and leaves the env
+    untouched and ready for a valid command.
+
+    ## Observation Space
+
+    ``Box(-bound, bound, shape=(p, n), float64)``, bound = ``divergence_bound``: the trial's
+    tracking error e = r − y (measured output, including measurement noise). ``reset`` returns
+    zeros (no trial has run yet).
+
+    ## Rewards
+
+    −RMS(e) over all samples and channels.
+
+    ## Starting State
+
+    Zero initial state of every channel at every reset (the plants are deviation models around
+    the home position).
+
+    ## Episode End
+
+    Every step ends the episode: ``terminated=True``, ``truncated=False``. A second ``step``
+    without ``reset``, or a ``step`` before any ``reset``, raises ``gymnasium.error.ResetNeeded``.
+    ``info["diverged"]`` is True when |e| exceeds ``divergence_bound`` (the error is then
+    clipped to ±bound so the observation stays finite).
+
+    ## Info
+
+    ``reset``: ``reference`` (p, n), ``dt``, ``time`` (p,), ``trial`` (trials run so far; a
+    seeded reset starts a new campaign and restarts the count), ``joint_names``. ``step``: ``output`` (p, n, measured), ``command`` (p, n, as applied),
+    ``rms``, ``rms_per_joint`` (n,), ``max_abs_error``, ``clipped``, ``trial``, ``diverged``.
+
+    ## Arguments
+
+    - ``plant``: a name (``"tt3000"``, ``"crs465-j1"`` … ``"crs465-j6"``), a model, or a list of
+      them (one per channel). Default ``"tt3000"``.
+    - ``reference``: ``"cosine"``, ``"multi-frequency"``, ``"harmonic"`` or an array (p,) /
+      (p, n). Default: ``"harmonic"`` when every plant is a CRS465 joint, else ``"cosine"``.
+    - ``dt``: sampling period, s. Default: the named plants' period (0.01 s for tt3000, 0.001 s
+      for crs465) or a discrete model's own; required for user continuous models.
+    - ``duration``: trial length, s (default 1.0; ignored for an array reference).
+    - ``injection``: ``"reference"`` or ``"input"``; ``input_plant``: the input-to-output model(s)
+      for ``"input"`` (names or models, one or one per channel).
+    - ``noise_std``: standard deviation of the Gaussian measurement noise added to the output
+      (same unit as the output, scalar or per channel), drawn from ``self.np_random``.
+    - ``command_limit``: the safe range |command| ≤ limit (scalar or per channel).
+    - ``divergence_bound``: |e| above which a trial counts as diverged
+      (default 100 × max|r|, or 1 when r = 0).
+    - ``render_mode``: ``None`` or ``"rgb_array"`` (a matplotlib picture of the last trial).
+
+    ## Version History
+
+    - v0: initial release.
+    """
+
+    def __init__(
+        self,
+        plant: Any = "tt3000",
+        reference: str | np.ndarray | None = None,
+        *,
+        dt: float | None = None,
+        duration: float = 1.0,
+        injection: str = "reference",
+        input_plant: Any = None,
+        noise_std: float | Sequence[float] = 0.0,
+        command_limit: float | Sequence[float] | None = None,
+        divergence_bound: float | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        if injection not in _INJECTIONS:
+            raise ValueError(f"injection must be one of {_INJECTIONS}, got {injection!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        self.injection = injection
+        resolved = [_resolve(spec) for spec in _as_list(plant)]
+        n = len(resolved)
+        extra: list[tuple[Any, float | None, str | None]] = []
+        if injection == "input":
+            if input_plant is None:
+                raise ValueError('injection="input" needs input_plant= (the input-to-output model)')
+            extra = [_resolve(spec) for spec in _as_list(input_plant)]
+            if len(extra) == 1 and n > 1:
+                extra = extra * n
+            if len(extra) != n:
+                raise ValueError(f"input_plant has {len(extra)} models for {n} channels")
+        elif input_plant is not None:
+            raise ValueError('input_plant is only used with injection="input"')
+        self._dt = self._pick_dt(dt, [r[1] for r in resolved + extra])
+        self.models = [plants_mod.to_discrete(model, self._dt) for model, _, _ in resolved]
+        self.input_models = [plants_mod.to_discrete(model, self._dt) for model, _, _ in extra]
+        names = [name for _, _, name in resolved]
+        self._joint_names = [name or f"output{i}" for i, name in enumerate(names)]
+        if len(set(self._joint_names)) < n:
+            self._joint_names = [f"{name}[{i}]" for i, name in enumerate(self._joint_names)]
+
+        if reference is None:
+            reference = "harmonic" if all(nm and nm.startswith("crs465") for nm in names) else "cosine"
+        self._reference = make_reference(reference, duration=duration, dt=self._dt, n=n)
+
+        self._noise_std = self._per_channel(noise_std, "noise_std", n, allow_zero=True)
+        peak = np.max(np.abs(self._reference), axis=0)
+        peak = np.where(peak > 0, peak, 1.0)
+        if command_limit is None:
+            if injection == "reference":
+                command_limit = 10.0 * peak
+            else:
+                dc = np.array([abs(m.dc_gain) for m in self.input_models])
+                command_limit = 10.0 * peak / np.where(dc > 1e-12, dc, 1.0)
+        self._command_limit = self._per_channel(command_limit, "command_limit", n)
+        if divergence_bound is None:
+            divergence_bound = 100.0 * float(np.max(peak))
+        if not (np.isscalar(divergence_bound) and np.isfinite(divergence_bound) and divergence_bound > 0):
+            raise ValueError(f"divergence_bound must be a positive finite number, got {divergence_bound!r}")
+        self._divergence_bound = float(divergence_bound)
+
+        if injection == "input":
+            self._free_response = self._simulate(self.models, self._reference)
+        self._build_spaces()
+
+    @staticmethod
+    def _pick_dt(dt: float | None, natural: list[float | None]) -> float:
+        if dt is not None:
+            if isinstance(dt, bool) or not np.isscalar(dt) or not np.isfinite(dt) or dt <= 0:
+                raise ValueError(f"dt must be a positive finite number of seconds, got {dt!r}")
+            return float(dt)
+        known = sorted({d for d in natural if d is not None})
+        if not known:
+            raise ValueError("a continuous plant needs dt= (s) for its zero-order-hold discretization")
+        if len(known) > 1 or not all(np.isclose(known[0], d) for d in known):
+            raise ValueError(f"the plants have different sampling periods {known}; pass dt=")
+        return known[0]
+
+    @staticmethod
+    def _per_channel(value: Any, name: str, n: int, allow_zero: bool = False) -> np.ndarray:
+        arr = np.asarray(value, dtype=float)
+        if arr.ndim > 1 or (arr.ndim == 1 and arr.size != n):
+            raise ValueError(f"{name} must be a scalar or have {n} values, got shape {arr.shape}")
+        arr = np.broadcast_to(arr, (n,)).copy()
+        ok = np.isfinite(arr) & ((arr >= 0) if allow_zero else (arr > 0))
+        if not ok.all():
+            rule = "non-negative" if allow_zero else "positive"
+            raise ValueError(f"{name} must be {rule} and finite, got {value!r}")
+        return arr
+
+    @staticmethod
+    def _simulate(models: list[plants_mod.DiscreteModel], u: np.ndarray) -> np.ndarray:
+        first = models[0]
+        if all(m is first or (np.array_equal(m.b, first.b) and np.array_equal(m.a, first.a)) for m in models):
+            return first.simulate(u)
+        return np.column_stack([m.simulate(u[:, i]) for i, m in enumerate(models)])
+
+    def _run_trial(self, command: np.ndarray) -> tuple[np.ndarray, bool]:
+        if self.injection == "reference":
+            output = self._simulate(self.models, command)
+        else:
+            output = self._free_response + self._simulate(self.input_models, command)
+        if np.any(self._noise_std > 0):
+            output = output + self.np_random.normal(size=output.shape) * self._noise_std
+        return output, False
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode == "rgb_array":
+            return self._trial_figure_rgb()
+        return None

@@ -1,0 +1,252 @@
+"""The papers' identified closed-loop models, and conversion of user models.
+
+Every model in ilc-gym is a SISO linear time-invariant system given as a scipy
+``lti`` / ``dlti`` object (``TransferFunction``, ``ZerosPolesGain`` or ``StateSpace``)
+or, when the package is installed, a python-control ``TransferFunction`` / ``StateSpace``.
+Continuous models are discretized by zero-order hold at the trial's sampling period.
+
+Named plants:
+
+========== ============================================ ========== ==========
+name       model                                        kind       default dt
+========== ============================================ ========== ==========
+tt3000     paper 000 eq. 12, SEIKO TT3000 joint          discrete   0.01 s
+crs465-jN  paper 002 eq. 21, CRS465 joint N (1..6)       continuous 0.001 s
+========== ============================================ ========== ==========
+
+Both are closed-loop models from the joint position *reference* to the joint position
+(PD feedback around the joint), so the command of ``injection="reference"`` goes through them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy import signal
+from scipy.linalg import toeplitz
+
+__all__ = [
+    "NAMED_PLANTS",
+    "DiscreteModel",
+    "as_scipy",
+    "crs465",
+    "frequency_response",
+    "is_discrete",
+    "markov_matrix",
+    "named_plant",
+    "to_discrete",
+    "tt3000",
+]
+
+# Paper 002 eq. 21: (numerator, denominator) in descending powers of s, joints 1..6.
+_CRS465 = {
+    1: ([-0.2622, 1624.0], [1.0, 39.42, 1761.0]),
+    2: ([-0.2101, 1312.0], [1.0, 35.15, 1374.0]),
+    3: ([0.6385, 1285.0], [1.0, 35.74, 1380.0]),
+    4: ([-1.067, 797.5], [1.0, 91.32, 880.8]),
+    5: ([-0.5967, 564.5], [1.0, 61.34, 603.5]),
+    6: ([-0.2123, 481.2], [1.0, 55.56, 545.2]),
+}
+
+TT3000_DT = 0.01
+"""Sampling period of paper 000's robot, s (Nyquist 50 Hz)."""
+CRS465_DT = 0.001
+"""Sampling period of paper 002's experiments, s (1 kHz)."""
+
+
+def tt3000() -> signal.dlti:
+    """Paper 000 eq. 12, the identified SEIKO TT3000 joint loop at dt = 0.01 s.
+
+    G(z) = 0.02277 z / (z² − 1.659 z + 0.683): poles 0.9007 and 0.7583 (1.66 and 4.40 Hz),
+    DC gain 0.949, relative degree 1.
+    """
+    return signal.dlti([0.02277, 0.0], [1.0, -1.659, 0.683], dt=TT3000_DT)
+
+
+def crs465(joint: int) -> signal.lti:
+    """Paper 002 eq. 21, the identified CRS465 closed loop of joint ``joint`` (1..6).
+
+    Continuous transfer functions from reference joint position to joint position; joints
+    1, 2, 4, 5 and 6 have a right-half-plane zero (non-minimum phase, Remark 4).
+    """
+    if isinstance(joint, bool) or not isinstance(joint, (int, np.integer)) or joint not in _CRS465:
+        raise ValueError(f"crs465: joint must be an integer 1..6, got {joint!r}")
+    num, den = _CRS465[int(joint)]
+    return signal.lti(num, den)
+
+
+NAMED_PLANTS: dict[str, tuple[Any, float]] = {"tt3000": (tt3000, TT3000_DT)}
+NAMED_PLANTS.update({f"crs465-j{j}": (lambda j=j: crs465(j), CRS465_DT) for j in _CRS465})
+
+
+def named_plant(name: str) -> tuple[signal.lti | signal.dlti, float]:
+    """The model and default sampling period (s) of a named plant (see the module table)."""
+    try:
+        factory, dt = NAMED_PLANTS[name]
+    except (KeyError, TypeError):
+        known = ", ".join(sorted(NAMED_PLANTS))
+        raise ValueError(f"unknown plant {name!r}; known plants: {known}") from None
+    return factory(), dt
+
+
+def _from_python_control(model: Any) -> signal.lti | signal.dlti:
+    import control  # only reached for python-control objects, so the package is present
+
+    if model.ninputs != 1 or model.noutputs != 1:
+        raise ValueError(
+            f"plant must be SISO, got {model.noutputs} outputs and {model.ninputs} inputs"
+        )
+    num, den = control.tfdata(model)
+    num = np.atleast_1d(np.squeeze(num[0][0])).astype(float)
+    den = np.atleast_1d(np.squeeze(den[0][0])).astype(float)
+    dt = model.dt
+    if dt is None or dt == 0:
+        return signal.lti(num, den)
+    if dt is True:  # discrete with unspecified period: the trial's dt decides
+        return signal.dlti(num, den, dt=True)
+    return signal.dlti(num, den, dt=float(dt))
+
+
+def as_scipy(model: Any) -> signal.TransferFunction:
+    """``model`` as a SISO scipy ``TransferFunction`` (continuous or discrete).
+
+    Accepts scipy ``lti``/``dlti`` objects and python-control ``TransferFunction`` /
+    ``StateSpace`` objects. Raises ``TypeError`` for anything else and ``ValueError`` for a
+    MIMO model.
+    """
+    if type(model).__module__.split(".")[0] == "control":
+        model = _from_python_control(model)
+    if not isinstance(model, (signal.lti, signal.dlti)):
+        raise TypeError(
+            "plant must be a plant name, a scipy.signal lti/dlti object or a python-control "
+            f"model, got {type(model).__name__}"
+        )
+    if isinstance(model, signal.StateSpace) and (model.B.shape[1] != 1 or model.C.shape[0] != 1):
+        raise ValueError(
+            f"plant must be SISO, got {model.C.shape[0]} outputs and {model.B.shape[1]} inputs"
+        )
+    tf = model.to_tf() if not isinstance(model, signal.TransferFunction) else model
+    num = np.atleast_1d(np.asarray(tf.num, dtype=float))
+    if num.ndim > 1:
+        if num.shape[0] != 1:
+            raise ValueError(f"plant must be SISO, got {num.shape[0]} outputs")
+        num = num[0]
+    den = np.atleast_1d(np.asarray(tf.den, dtype=float))
+    if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))):
+        raise ValueError("plant coefficients must be finite")
+    num = np.trim_zeros(num, "f")
+    if num.size == 0:
+        num = np.zeros(1)
+    den = np.trim_zeros(den, "f")
+    if den.size == 0:
+        raise ValueError("plant denominator is zero")
+    if num.size > den.size:
+        raise ValueError(
+            f"plant must be proper (numerator degree {num.size - 1} > denominator degree "
+            f"{den.size - 1})"
+        )
+    if is_discrete(tf):
+        return signal.TransferFunction(num, den, dt=tf.dt)
+    return signal.TransferFunction(num, den)
+
+
+def is_discrete(model: Any) -> bool:
+    """True for a discrete-time model (scipy ``dlti`` or python-control with dt ≠ 0)."""
+    if type(model).__module__.split(".")[0] == "control":
+        return bool(model.dt)
+    return isinstance(model, signal.dlti)
+
+
+@dataclass(frozen=True)
+class DiscreteModel:
+    """A SISO discrete model ready for simulation.
+
+    ``b`` and ``a`` are the ``scipy.signal.lfilter`` coefficients (ascending powers of z⁻¹,
+    equal length), so that ``lfilter(b, a, u)`` is exactly the zero-initial-state response that
+    ``scipy.signal.dlsim`` gives: output sample k is at time k·dt, no hidden shift.
+    """
+
+    b: np.ndarray
+    a: np.ndarray
+    dt: float
+
+    @property
+    def dc_gain(self) -> float:
+        return float(np.sum(self.b) / np.sum(self.a))
+
+    def simulate(self, u: np.ndarray) -> np.ndarray:
+        """Zero-initial-state response to ``u`` (time along axis 0)."""
+        return signal.lfilter(self.b, self.a, u, axis=0)
+
+
+def to_discrete(model: Any, dt: float | None = None) -> DiscreteModel:
+    """``model`` as a :class:`DiscreteModel` at sampling period ``dt`` (s).
+
+    A continuous model is discretized by zero-order hold at ``dt`` (required). A discrete
+    model keeps its own period; ``dt``, when given, must equal it (within 1e-9 relative).
+    """
+    tf = as_scipy(model)
+    if is_discrete(tf):
+        own = tf.dt
+        if own is True:
+            if dt is None:
+                raise ValueError("discrete plant has no sampling period; pass dt")
+            own = float(dt)
+        elif dt is not None and not np.isclose(own, dt, rtol=1e-9, atol=0.0):
+            raise ValueError(f"discrete plant has dt={own} s but dt={dt} s was requested")
+        num, den, period = tf.num, tf.den, float(own)
+    else:
+        if dt is None:
+            raise ValueError("a continuous plant needs dt (s) for its zero-order-hold discretization")
+        _check_dt(dt)
+        num, den, period = *signal.cont2discrete((tf.num, tf.den), dt, method="zoh")[:2], float(dt)
+        num = np.trim_zeros(np.atleast_1d(np.squeeze(num)), "f")
+        if num.size == 0:
+            num = np.zeros(1)
+    den = np.asarray(den, dtype=float)
+    num = np.asarray(num, dtype=float)
+    # positive powers of z -> ascending powers of z^-1: pad the numerator at the front
+    b = np.concatenate([np.zeros(den.size - num.size), num]) / den[0]
+    a = den / den[0]
+    return DiscreteModel(b=b, a=a, dt=period)
+
+
+def _check_dt(dt: float) -> None:
+    if not (isinstance(dt, (int, float, np.floating)) and np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive finite number of seconds, got {dt!r}")
+
+
+def frequency_response(model: Any, f_hz: np.ndarray, dt: float | None = None) -> np.ndarray:
+    """Complex response of ``model`` at frequencies ``f_hz`` (Hz).
+
+    Continuous models are evaluated at s = j2πf. Discrete models at z = exp(j2πf·T) with their
+    own period T; ``dt`` is only needed for a discrete model without a period.
+    """
+    tf = as_scipy(model)
+    f = np.asarray(f_hz, dtype=float)
+    if is_discrete(tf):
+        period = tf.dt if tf.dt is not True else dt
+        if period is None or period is True:
+            raise ValueError("discrete plant has no sampling period; pass dt")
+        x = np.exp(2j * np.pi * f * float(period))
+    else:
+        x = 2j * np.pi * f
+    return np.polyval(tf.num, x) / np.polyval(tf.den, x)
+
+
+def markov_matrix(model: Any, p: int, dt: float | None = None) -> np.ndarray:
+    """The lifted (p × p) Markov-parameter matrix of ``model`` at ``dt``.
+
+    Lower-triangular Toeplitz with entry (k, i) = h[k − i], h the discrete impulse response
+    (h[0] is the direct feedthrough), so that ``y = G @ u`` equals the simulated response
+    of a p-sample input with zero initial state.
+    """
+    if isinstance(p, bool) or not isinstance(p, (int, np.integer)) or p < 1:
+        raise ValueError(f"p must be a positive integer, got {p!r}")
+    disc = model if isinstance(model, DiscreteModel) else to_discrete(model, dt)
+    impulse = np.zeros(p)
+    impulse[0] = 1.0
+    h = disc.simulate(impulse)
+    return toeplitz(h, np.zeros(p))

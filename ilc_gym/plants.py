@@ -199,7 +199,9 @@ def to_discrete(model: Any, dt: float | None = None) -> DiscreteModel:
         num, den, period = tf.num, tf.den, float(own)
     else:
         if dt is None:
-            raise ValueError("a continuous plant needs dt (s) for its zero-order-hold discretization")
+            raise ValueError(
+                "a continuous plant needs dt (s) for its zero-order-hold discretization"
+            )
         _check_dt(dt)
         num, den, period = *signal.cont2discrete((tf.num, tf.den), dt, method="zoh")[:2], float(dt)
         num = np.trim_zeros(np.atleast_1d(np.squeeze(num)), "f")

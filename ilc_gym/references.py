@@ -37,7 +37,12 @@ __all__ = [
 def sample_count(duration: float, dt: float) -> int:
     """Number of samples p = round(duration/dt) of a trial; duration/dt must be an integer."""
     for name, value in (("duration", duration), ("dt", dt)):
-        if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) or value <= 0:
+        if (
+            isinstance(value, bool)
+            or not np.isscalar(value)
+            or not np.isfinite(value)
+            or value <= 0
+        ):
             raise ValueError(f"{name} must be a positive finite number of seconds, got {value!r}")
     ratio = duration / dt
     p = round(ratio)
@@ -52,8 +57,10 @@ def _time(duration: float, dt: float) -> np.ndarray:
     return np.arange(sample_count(duration, dt)) * dt
 
 
-def cosine(duration: float = 1.0, dt: float = 0.01, amplitude: float = np.deg2rad(10.0)) -> np.ndarray:
-    """Paper 000's single-frequency turn: y(t) = A/2·(1 − cos 2πt/T), T = duration. Shape (p,), rad."""
+def cosine(
+    duration: float = 1.0, dt: float = 0.01, amplitude: float = np.deg2rad(10.0)
+) -> np.ndarray:
+    """Paper 000's single-frequency turn y(t) = A/2·(1 − cos 2πt/T), T = duration; (p,), rad."""
     t = _time(duration, dt)
     return 0.5 * amplitude * (1.0 - np.cos(2.0 * np.pi * t / duration))
 
@@ -86,8 +93,13 @@ def multi_frequency(duration: float = 1.0, dt: float = 0.01) -> np.ndarray:
         11.0 - _B * (i - 51.0),
         _A * (i - 71.0) ** 2 / 2.0 - _B * (i - 71.0) + _E,
     ]
-    conditions = [i < 30.5, (i >= 30.5) & (i < 47.5), (i >= 47.5) & (i < 52.5),
-                  (i >= 52.5) & (i < 70.5), i >= 70.5]
+    conditions = [
+        i < 30.5,
+        (i >= 30.5) & (i < 47.5),
+        (i >= 47.5) & (i < 52.5),
+        (i >= 52.5) & (i < 70.5),
+        i >= 70.5,
+    ]
     return np.deg2rad(np.select(conditions, pieces))
 
 
@@ -112,9 +124,7 @@ NAMED_REFERENCES: dict[str, Callable[..., np.ndarray]] = {
 }
 
 
-def make_reference(
-    spec: str | np.ndarray, *, duration: float, dt: float, n: int = 1
-) -> np.ndarray:
+def make_reference(spec: str | np.ndarray, *, duration: float, dt: float, n: int = 1) -> np.ndarray:
     """A (p, n) reference from a name (see :data:`NAMED_REFERENCES`) or a user array.
 
     A name gives the same trajectory on every channel. An array of shape (p,) or (p, 1) is

@@ -94,14 +94,18 @@ class History:
         divergence (whichever comes first); ``None`` if neither happened."""
         by_rms = divergence_onset(self.rms)
         flagged = np.flatnonzero(self.diverged)
-        candidates = [c for c in (by_rms, int(flagged[0]) if flagged.size else None) if c is not None]
+        candidates = [
+            c for c in (by_rms, int(flagged[0]) if flagged.size else None) if c is not None
+        ]
         return min(candidates) if candidates else None
 
     def save(self, path: str | Path) -> Path:
         """Write the history to a NumPy ``.npz`` archive (metadata as JSON text)."""
         path = Path(path)
         if path.suffix != ".npz":
-            path = path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
+            path = (
+                path.with_suffix(path.suffix + ".npz") if path.suffix else path.with_suffix(".npz")
+            )
         path.parent.mkdir(parents=True, exist_ok=True)
         np.savez_compressed(
             path,
@@ -139,14 +143,23 @@ class History:
         """Write one row per trial: trial, rms, rms_<joint>..., diverged, seconds."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        names = self.metadata.get("joint_names") or [str(i) for i in range(self.rms_per_joint.shape[1])]
+        names = self.metadata.get("joint_names") or [
+            str(i) for i in range(self.rms_per_joint.shape[1])
+        ]
         with path.open("w", newline="") as f:
             writer = csv.writer(f)
-            writer.writerow(["trial", "rms", *(f"rms_{name}" for name in names), "diverged", "seconds"])
+            writer.writerow(
+                ["trial", "rms", *(f"rms_{name}" for name in names), "diverged", "seconds"]
+            )
             for j in range(self.trials):
                 writer.writerow(
-                    [j, repr(float(self.rms[j])), *(repr(float(v)) for v in self.rms_per_joint[j]),
-                     int(self.diverged[j]), repr(float(self.trial_seconds[j]))]
+                    [
+                        j,
+                        repr(float(self.rms[j])),
+                        *(repr(float(v)) for v in self.rms_per_joint[j]),
+                        int(self.diverged[j]),
+                        repr(float(self.trial_seconds[j])),
+                    ]
                 )
         return path
 
@@ -202,8 +215,12 @@ def run_campaign(
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=trials, desc=str(metadata.get("agent", "campaign")) if metadata else "campaign",
-                   unit="trial", leave=False)
+        bar = tqdm(
+            total=trials,
+            desc=str(metadata.get("agent", "campaign")) if metadata else "campaign",
+            unit="trial",
+            leave=False,
+        )
     done = 0
     interrupted = False
     try:

@@ -92,7 +92,8 @@ class ILCLinearEnv(TrialEnv):
     ## Info
 
     ``reset``: ``reference`` (p, n), ``dt``, ``time`` (p,), ``trial`` (trials run so far; a
-    seeded reset starts a new campaign and restarts the count), ``joint_names``. ``step``: ``output`` (p, n, measured), ``command`` (p, n, as applied),
+    seeded reset starts a new campaign and restarts the count), ``joint_names``.
+    ``step``: ``output`` (p, n, measured), ``command`` (p, n, as applied),
     ``rms``, ``rms_per_joint`` (n,), ``max_abs_error``, ``clipped``, ``trial``, ``diverged``.
 
     ## Arguments
@@ -136,7 +137,8 @@ class ILCLinearEnv(TrialEnv):
             raise ValueError(f"injection must be one of {_INJECTIONS}, got {injection!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
-                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
+                f"render_mode must be None or one of {self.metadata['render_modes']}, "
+                f"got {render_mode!r}"
             )
         self.render_mode = render_mode
         self.injection = injection
@@ -162,7 +164,9 @@ class ILCLinearEnv(TrialEnv):
             self._joint_names = [f"{name}[{i}]" for i, name in enumerate(self._joint_names)]
 
         if reference is None:
-            reference = "harmonic" if all(nm and nm.startswith("crs465") for nm in names) else "cosine"
+            reference = (
+                "harmonic" if all(nm and nm.startswith("crs465") for nm in names) else "cosine"
+            )
         self._reference = make_reference(reference, duration=duration, dt=self._dt, n=n)
 
         self._noise_std = self._per_channel(noise_std, "noise_std", n, allow_zero=True)
@@ -177,8 +181,12 @@ class ILCLinearEnv(TrialEnv):
         self._command_limit = self._per_channel(command_limit, "command_limit", n)
         if divergence_bound is None:
             divergence_bound = 100.0 * float(np.max(peak))
-        if not (np.isscalar(divergence_bound) and np.isfinite(divergence_bound) and divergence_bound > 0):
-            raise ValueError(f"divergence_bound must be a positive finite number, got {divergence_bound!r}")
+        if not (
+            np.isscalar(divergence_bound) and np.isfinite(divergence_bound) and divergence_bound > 0
+        ):
+            raise ValueError(
+                f"divergence_bound must be a positive finite number, got {divergence_bound!r}"
+            )
         self._divergence_bound = float(divergence_bound)
 
         if injection == "input":
@@ -193,7 +201,9 @@ class ILCLinearEnv(TrialEnv):
             return float(dt)
         known = sorted({d for d in natural if d is not None})
         if not known:
-            raise ValueError("a continuous plant needs dt= (s) for its zero-order-hold discretization")
+            raise ValueError(
+                "a continuous plant needs dt= (s) for its zero-order-hold discretization"
+            )
         if len(known) > 1 or not all(np.isclose(known[0], d) for d in known):
             raise ValueError(f"the plants have different sampling periods {known}; pass dt=")
         return known[0]
@@ -213,7 +223,10 @@ class ILCLinearEnv(TrialEnv):
     @staticmethod
     def _simulate(models: list[plants_mod.DiscreteModel], u: np.ndarray) -> np.ndarray:
         first = models[0]
-        if all(m is first or (np.array_equal(m.b, first.b) and np.array_equal(m.a, first.a)) for m in models):
+        if all(
+            m is first or (np.array_equal(m.b, first.b) and np.array_equal(m.a, first.a))
+            for m in models
+        ):
             return first.simulate(u)
         return np.column_stack([m.simulate(u[:, i]) for i, m in enumerate(models)])
 

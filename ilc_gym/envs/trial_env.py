@@ -7,7 +7,7 @@ clipping, the error/reward/info of a trial, and divergence flags. See ``DESIGN.m
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -25,7 +25,7 @@ class TrialEnv(gym.Env):
     then call :meth:`_build_spaces`; and implement ``_run_trial(command) -> (output, diverged)``.
     """
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 4}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     _reference: np.ndarray
     _dt: float
@@ -123,7 +123,9 @@ class TrialEnv(gym.Env):
         try:
             arr = np.array(command, dtype=np.float64)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"command must be a numeric array of shape {self._reference.shape}: {exc}") from None
+            raise ValueError(
+                f"command must be a numeric array of shape {self._reference.shape}: {exc}"
+            ) from None
         if arr.shape != self._reference.shape:
             raise ValueError(
                 f"command has shape {arr.shape}, expected {self._reference.shape} "

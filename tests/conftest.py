@@ -1,0 +1,5 @@
+import matplotlib
+
+matplotlib.use("Agg")
+
+import ilc_gym  # noqa: F401  (registers the env ids)

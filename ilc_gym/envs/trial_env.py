@@ -85,23 +85,28 @@ class TrialEnv(gym.Env):
         output, diverged = self._run_trial(applied)
         self._ready = False
         self._trials_run += 1
-        finite = np.isfinite(output)
-        if not finite.all():
-            diverged = True
-        error = self._reference - np.where(finite, output, 0.0)
         bound = self._divergence_bound
-        if not diverged and np.max(np.abs(error)) > bound:
+        if np.isfinite(output).all():
+            error = self._reference - output
+            peak = float(np.abs(error).max())
+            diverged = diverged or peak > bound
+        else:  # the simulation blew up: report a finite, clipped error
+            error = self._reference - np.nan_to_num(output, nan=0.0, posinf=bound, neginf=-bound)
             diverged = True
-        error = np.clip(error, -bound, bound) if diverged else error
-        rms_per_joint = np.sqrt(np.mean(error**2, axis=0))
-        rms = float(np.sqrt(np.mean(error**2)))
+        if diverged:
+            error = np.clip(error, -bound, bound)
+            peak = float(np.abs(error).max())
+        squares = error * error
+        p, n = error.shape
+        rms_per_joint = np.sqrt(squares.sum(axis=0) / p)
+        rms = float(np.sqrt(squares.sum() / (p * n)))
         self._last = {"output": output, "error": error}
         info = {
-            "output": np.where(finite, output, np.nan),
+            "output": output,
             "command": applied,
             "rms": rms,
             "rms_per_joint": rms_per_joint,
-            "max_abs_error": float(np.max(np.abs(error))),
+            "max_abs_error": peak,
             "clipped": clipped,
             "trial": self._trials_run,
             "diverged": bool(diverged),

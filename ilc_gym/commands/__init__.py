@@ -1,0 +1,1 @@
+"""Subcommands of the ``ilc-gym`` CLI; each module exposes ``register(subparsers)``."""

@@ -12,7 +12,6 @@ from __future__ import annotations
 import time
 
 import gymnasium as gym
-import numpy as np
 from scipy import signal
 
 import ilc_gym  # noqa: F401  (registers the env ids)

@@ -3,6 +3,8 @@
 Importing the package registers the environments with Gymnasium:
 
 - ``ILCLinear-v0``: linear plants (the papers' identified models or the user's own).
+- ``ILCLinearSchedule-v0``: one step = one trial of ``ILCLinear-v0`` with the action setting
+  the phase-lead law's gain and cutoff (the RL baseline, :mod:`ilc_gym.rl`).
 """
 
 from gymnasium.envs.registration import register, registry
@@ -14,6 +16,7 @@ __version__ = "0.1.0"
 
 _ENVS = {
     "ILCLinear-v0": "ilc_gym.envs.linear:ILCLinearEnv",
+    "ILCLinearSchedule-v0": "ilc_gym.rl.schedule_env:ILCLinearScheduleEnv",
 }
 
 for _env_id, _entry_point in _ENVS.items():

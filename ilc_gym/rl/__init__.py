@@ -1,0 +1,41 @@
+"""The RL baseline: a schedule env where an agent tunes an ILC law's gain and cutoff per trial,
+and its stable-baselines3 training and evaluation (``ilc-gym train`` / ``ilc-gym evaluate``).
+
+The schedule env imports gymnasium and numpy only; stable-baselines3 is imported by
+:mod:`ilc_gym.rl.training` and :mod:`ilc_gym.rl.evaluation` when they are used.
+"""
+
+from ilc_gym.rl.features import band_energy_shares, error_features
+from ilc_gym.rl.laws import LAWS, ScheduledPhaseLead, make_law
+from ilc_gym.rl.schedule_env import (
+    ILCLinearScheduleEnv,
+    ILCScaraScheduleEnv,
+    ScheduleEnv,
+    campaign_levels,
+    campaign_score,
+)
+from ilc_gym.rl.variations import (
+    LinearTT3000Family,
+    Variation,
+    default_family,
+    held_out,
+    perturbed_tt3000,
+)
+
+__all__ = [
+    "LAWS",
+    "ILCLinearScheduleEnv",
+    "ILCScaraScheduleEnv",
+    "LinearTT3000Family",
+    "ScheduleEnv",
+    "ScheduledPhaseLead",
+    "Variation",
+    "band_energy_shares",
+    "campaign_levels",
+    "campaign_score",
+    "default_family",
+    "error_features",
+    "held_out",
+    "make_law",
+    "perturbed_tt3000",
+]

@@ -1,0 +1,365 @@
+"""Scoring a learned schedule against hand-designed laws on held-out variations.
+
+Every method runs the same campaigns: for each held-out variation i
+(:func:`ilc_gym.rl.variations.held_out`, the ``"test"`` split: references and plant draws
+training never saw) the base env is built for that variation and seeded with the same base
+seed, so every method sees the same plant, reference and measurement-noise sequence. Methods:
+
+- ``"learned"``: the policy's deterministic action in the schedule env;
+- ``"random"``: uniform random actions in [−1, 1] (a seeded generator);
+- the hand-designed laws, fixed through the campaign and run by :func:`ilc_gym.run_campaign`
+  on the base env (:func:`hand_designed_agents`): ``"phase-lead"`` is paper 000's
+  conventional ILC with γ = 1, the schedule env's lead and window, and its cutoff at the
+  nominal model's learnable bandwidth f_b (paper 000 Experiment 1: "this learnable bandwidth
+  will yield the best learning performance for conventional ILC").
+
+Each campaign is scored by :func:`ilc_gym.rl.campaign_score` (the schedule env's return), so
+all methods are judged by one rule, including its divergence cut-off.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ilc_gym import analysis
+from ilc_gym.agents import PhaseLeadILC
+from ilc_gym.rl.schedule_env import ScheduleEnv, campaign_levels
+from ilc_gym.rl.variations import Variation, held_out
+from ilc_gym.trial import Agent, run_campaign
+
+__all__ = [
+    "Campaign",
+    "Evaluation",
+    "agent_campaign",
+    "design_bandwidth",
+    "evaluate",
+    "hand_designed_agents",
+    "policy_campaign",
+    "sb3_policy",
+]
+
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass
+class Campaign:
+    """One method on one held-out variation.
+
+    Attributes:
+        method: the method's name.
+        variation: index of the held-out variation.
+        description: what the variation drew (plant parameters, reference, noise).
+        rms: (trials,) RMS of each trial run (shorter when the campaign was cut off).
+        levels: (trials − 1,) log10(rms_0/rms_j) with the last level held after a cut-off.
+        score: mean of ``levels`` (the schedule env's return).
+        diverged: the campaign was cut off (divergence rule of the schedule env).
+        gain, cutoff_hz: (trials run − 1, n) the schedule applied (None for fixed laws).
+    """
+
+    method: str
+    variation: int
+    description: dict[str, Any]
+    rms: np.ndarray
+    levels: np.ndarray
+    score: float
+    diverged: bool
+    gain: np.ndarray | None = None
+    cutoff_hz: np.ndarray | None = None
+
+    @property
+    def final_ratio(self) -> float:
+        """rms of the last counted trial / rms_0 (10^−level)."""
+        return float(10.0 ** -self.levels[-1])
+
+
+def design_bandwidth(env: ScheduleEnv) -> float:
+    """f_b: the learnable bandwidth (gain 1, the law's lead) of the family's nominal model, Hz
+    (what a designer who knows only the nominal plant would use as the cutoff)."""
+    if env.family is None or not hasattr(env.family, "nominal_plant"):
+        raise ValueError(f"{env.base_env_id}: the variation family has no nominal plant model")
+    lead = int(np.max(env.law.lead))
+    return float(analysis.learnable_bandwidth(env.family.nominal_plant(), gain=1.0, lead=lead))
+
+
+def hand_designed_agents(env: ScheduleEnv, bandwidth_hz: float) -> dict[str, Callable[[], Agent]]:
+    """Factories of the fixed laws compared with the learned schedule, each designed with the
+    nominal learnable bandwidth ``bandwidth_hz`` (see the module docstring)."""
+    law = env.law
+    return {
+        "phase-lead": lambda: PhaseLeadILC(
+            gain=1.0,
+            lead=law.lead,
+            cutoff_hz=bandwidth_hz,
+            window=law.window,
+            normalize=law.normalize,
+        ),
+    }
+
+
+def policy_campaign(
+    env: ScheduleEnv, policy: Policy, variation: Variation, base_seed: int, index: int, name: str
+) -> Campaign:
+    """Run ``policy`` (observation → action) for one campaign of the schedule env."""
+    obs, info = env.reset(options={"variation": variation, "base_seed": base_seed})
+    rms, flags, gains, cutoffs = [info["rms"]], [False], [], []
+    terminated = truncated = False
+    while not (terminated or truncated):
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        rms.append(info["rms"])
+        flags.append(info["diverged"])
+        gains.append(info["gain"])
+        cutoffs.append(info["cutoff_hz"])
+    rms_arr = np.asarray(rms)
+    levels = campaign_levels(rms_arr, env.trials, env.divergence_factor, np.asarray(flags))
+    return Campaign(
+        name,
+        index,
+        dict(variation.description),
+        rms_arr,
+        levels,
+        float(np.mean(levels)),
+        bool(terminated),
+        np.asarray(gains),
+        np.asarray(cutoffs),
+    )
+
+
+def agent_campaign(
+    env: ScheduleEnv, agent: Agent, variation: Variation, base_seed: int, index: int, name: str
+) -> Campaign:
+    """Run a fixed ``agent`` on the base env of ``variation`` (seeded ``base_seed``)."""
+    base = env.make_base_env(variation)
+    try:
+        history = run_campaign(base, agent, env.trials, seed=base_seed)
+    finally:
+        base.close()
+    rms, flags = history.rms, history.diverged
+    # the schedule env's termination rule: the first trial j >= 1 that diverges ends it
+    cut = np.flatnonzero((rms[1:] > env.divergence_factor * rms[0]) | flags[1:])
+    if cut.size:
+        rms, flags = rms[: cut[0] + 2], flags[: cut[0] + 2]
+    levels = campaign_levels(rms, env.trials, env.divergence_factor, flags)
+    return Campaign(
+        name,
+        index,
+        dict(variation.description),
+        rms,
+        levels,
+        float(np.mean(levels)),
+        bool(cut.size),
+    )
+
+
+@dataclass
+class Evaluation:
+    """All campaigns of an evaluation, with the summary tables."""
+
+    campaigns: list[Campaign]
+    config: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def methods(self) -> list[str]:
+        return list(dict.fromkeys(c.method for c in self.campaigns))
+
+    def of(self, method: str) -> list[Campaign]:
+        return [c for c in self.campaigns if c.method == method]
+
+    def summary(self) -> list[dict[str, Any]]:
+        """One row per method: mean/std score, median final ratio, cut-off campaigns, and
+        on how many variations the learned schedule scored higher (``learned_wins``)."""
+        learned = {c.variation: c.score for c in self.of("learned")}
+        rows = []
+        for method in self.methods:
+            runs = self.of(method)
+            scores = np.array([c.score for c in runs])
+            row = {
+                "method": method,
+                "campaigns": len(runs),
+                "score_mean": float(scores.mean()),
+                "score_std": float(scores.std(ddof=1)) if len(runs) > 1 else 0.0,
+                "final_ratio_median": float(np.median([c.final_ratio for c in runs])),
+                "cut_off": int(sum(c.diverged for c in runs)),
+            }
+            if learned and method != "learned":
+                row["learned_wins"] = int(
+                    sum(learned[c.variation] > c.score for c in runs if c.variation in learned)
+                )
+            rows.append(row)
+        return rows
+
+    def breakdown(self, key: Callable[[dict[str, Any]], str]) -> dict[str, dict[str, float]]:
+        """Mean score per group of variations (``key(description)``) and method."""
+        groups: dict[str, dict[str, list[float]]] = {}
+        for c in self.campaigns:
+            groups.setdefault(key(c.description), {}).setdefault(c.method, []).append(c.score)
+        return {
+            g: {m: float(np.mean(v)) for m, v in by.items()} for g, by in sorted(groups.items())
+        }
+
+    def table(self) -> str:
+        """The summary as a fixed-width text table (what ``ilc-gym evaluate`` prints)."""
+        rows = self.summary()
+        head = f"{'method':<16}{'score':>14}{'final/first':>13}{'cut off':>9}{'learned wins':>14}"
+        lines = [head, "-" * len(head)]
+        for r in rows:
+            wins = f"{r['learned_wins']}/{r['campaigns']}" if "learned_wins" in r else "-"
+            lines.append(
+                f"{r['method']:<16}{r['score_mean']:>8.3f} ±{r['score_std']:<5.2f}"
+                f"{r['final_ratio_median']:>13.2e}{r['cut_off']:>9d}{wins:>14}"
+            )
+        return "\n".join(lines)
+
+    def write(self, out: str | Path) -> list[Path]:
+        """summary.csv, campaigns.csv, schedules.csv, summary.json under ``out``."""
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        written = []
+        rows = self.summary()
+        path = out / "summary.csv"
+        with path.open("w", newline="") as f:
+            fields = list(dict.fromkeys(k for r in rows for k in r))
+            writer = csv.DictWriter(f, fieldnames=fields)
+            writer.writeheader()
+            writer.writerows(rows)
+        written.append(path)
+        path = out / "campaigns.csv"
+        keys = list(dict.fromkeys(k for c in self.campaigns for k in c.description))
+        with path.open("w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(
+                ["method", "variation", *keys, "score", "final_ratio", "cut_off", "trials_run"]
+            )
+            for c in self.campaigns:
+                writer.writerow(
+                    [
+                        c.method,
+                        c.variation,
+                        *(c.description.get(k) for k in keys),
+                        repr(c.score),
+                        repr(c.final_ratio),
+                        int(c.diverged),
+                        c.rms.size,
+                    ]
+                )
+        written.append(path)
+        path = out / "schedules.csv"
+        with path.open("w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["method", "variation", "trial", "joint", "gain", "cutoff_hz", "rms"])
+            for c in self.campaigns:
+                if c.gain is None:
+                    continue
+                for j in range(c.gain.shape[0]):
+                    for i in range(c.gain.shape[1]):
+                        writer.writerow(
+                            [
+                                c.method,
+                                c.variation,
+                                j + 1,
+                                i,
+                                repr(float(c.gain[j, i])),
+                                repr(float(c.cutoff_hz[j, i])),
+                                repr(float(c.rms[j + 1])),
+                            ]
+                        )
+        written.append(path)
+        path = out / "summary.json"
+        by_reference = self.breakdown(lambda d: str(d.get("reference", "")).split("(")[0])
+        payload = {
+            "config": self.config,
+            "summary": rows,
+            "by_reference": by_reference,
+            "campaigns": [
+                {
+                    "method": c.method,
+                    "variation": c.variation,
+                    "description": c.description,
+                    "score": c.score,
+                    "final_ratio": c.final_ratio,
+                    "cut_off": c.diverged,
+                    "rms": c.rms.tolist(),
+                }
+                for c in self.campaigns
+            ],
+        }
+        path.write_text(json.dumps(payload, indent=2, default=_jsonable))
+        written.append(path)
+        return written
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return repr(value)
+
+
+def evaluate(
+    env: ScheduleEnv,
+    policy: Policy | None,
+    *,
+    variations: int = 24,
+    seed: int = 0,
+    baselines: Mapping[str, Callable[[], Agent]] | None = None,
+    include_random: bool = True,
+    progress: bool = False,
+) -> Evaluation:
+    """Run ``policy`` (None: skip), the random policy and the ``baselines`` (default
+    :func:`hand_designed_agents` at :func:`design_bandwidth`) on ``variations`` held-out
+    variations of ``env``'s family (seed ``seed``); base seeds ``seed·10⁶ + i``."""
+    if env.family is None:
+        raise ValueError(f"{env.base_env_id}: evaluation needs a variation family")
+    cases = held_out(env.family, variations, seed)
+    config: dict[str, Any] = {"variations": variations, "seed": seed, "trials": env.trials}
+    if baselines is None:
+        f_b = design_bandwidth(env)
+        config["design_bandwidth_hz"] = f_b
+        baselines = hand_designed_agents(env, f_b)
+    rng = np.random.default_rng(seed)
+    methods: list[tuple[str, Callable[[Variation, int, int], Campaign]]] = []
+    if policy is not None:
+        methods.append(
+            ("learned", lambda v, s, i: policy_campaign(env, policy, v, s, i, "learned"))
+        )
+    if include_random:
+
+        def random_policy(_: np.ndarray) -> np.ndarray:
+            return rng.uniform(-1.0, 1.0, env.action_space.shape).astype(np.float32)
+
+        methods.append(
+            ("random", lambda v, s, i: policy_campaign(env, random_policy, v, s, i, "random"))
+        )
+    for name, factory in baselines.items():
+        methods.append(
+            (name, lambda v, s, i, f=factory, n=name: agent_campaign(env, f(), v, s, i, n))
+        )
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(cases) * len(methods), unit="campaign", desc="evaluating")
+    campaigns = []
+    try:
+        for i, variation in enumerate(cases):
+            base_seed = seed * 1_000_000 + i
+            for _, run in methods:
+                campaigns.append(run(variation, base_seed, i))
+                if bar is not None:
+                    bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return Evaluation(campaigns, config)
+
+
+def sb3_policy(model: Any) -> Policy:
+    """A stable-baselines3 model as a deterministic observation → action function."""
+    return lambda obs: model.predict(obs, deterministic=True)[0]

@@ -1,0 +1,399 @@
+"""``ILCLinearSchedule-v0`` / ``ILCScaraSchedule-v0``: learning a gain/cutoff schedule over trials.
+
+One step of the schedule env is one trial of a trial-contract base env with a parametric ILC law
+inside; one episode is a whole campaign. The campaign score, which the rewards add up to, is
+defined by :func:`campaign_score` so that the hand-designed laws can be scored the same way.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.error import ResetNeeded
+
+from ilc_gym.rl.features import OBS_BOUND, check_level, error_features
+from ilc_gym.rl.laws import make_law
+from ilc_gym.rl.variations import (
+    SPLITS,
+    Variation,
+    VariationFamily,
+    default_family,
+)
+
+__all__ = [
+    "ILCLinearScheduleEnv",
+    "ILCScaraScheduleEnv",
+    "ScheduleEnv",
+    "campaign_levels",
+    "campaign_score",
+]
+
+_RESET_OPTIONS = ("variation", "base_seed")
+
+
+def campaign_levels(
+    rms: np.ndarray,
+    trials: int,
+    divergence_factor: float = 10.0,
+    diverged: np.ndarray | None = None,
+) -> np.ndarray:
+    """Per-trial levels L_j = log10(rms_0 / rms_j), j = 1..trials−1, of a campaign's RMS
+    sequence, with the schedule env's termination rule applied.
+
+    The campaign ends at the first trial j ≥ 1 with rms_j > ``divergence_factor`` · rms_0, a
+    non-finite RMS, or ``diverged[j]`` (the base env's flag), and at the end of the recorded
+    trials; every later trial up to ``trials − 1`` keeps the last level. Shape (trials − 1,).
+    """
+    rms = np.asarray(rms, dtype=float)
+    if rms.ndim != 1 or rms.size < 1 or not np.isfinite(rms[0]) or rms[0] <= 0:
+        raise ValueError("rms must be a 1-D sequence starting with a positive finite RMS")
+    flags = np.zeros(rms.size, dtype=bool) if diverged is None else np.asarray(diverged, bool)
+    levels = np.empty(trials - 1)
+    last = 0.0
+    ended = False
+    for j in range(1, trials):
+        if not ended and j < rms.size:
+            value = rms[j]
+            bad = not np.isfinite(value) or value <= 0
+            last = -np.log10(divergence_factor) if bad else float(np.log10(rms[0] / value))
+            ended = bad or value > divergence_factor * rms[0] or bool(flags[j])
+        levels[j - 1] = last
+    return levels
+
+
+def campaign_score(
+    rms: np.ndarray,
+    trials: int,
+    divergence_factor: float = 10.0,
+    diverged: np.ndarray | None = None,
+) -> float:
+    """Mean of :func:`campaign_levels`: decades below the first trial, averaged over the
+    learning trials 1..trials−1 (higher is better; a diverged campaign keeps its last level).
+    This is the undiscounted return of a schedule-env episode."""
+    return float(np.mean(campaign_levels(rms, trials, divergence_factor, diverged)))
+
+
+class ScheduleEnv(gym.Env):
+    """A learned tuner's view of ILC: one step sets one trial's learning gain and cutoff.
+
+    ## Description
+
+    Each episode is a campaign of ``trials`` trials of a trial-contract base env (``base_env``,
+    any env id whose episode is one trial, e.g. ``ILCLinear-v0`` or ``ILCScara-v0``) with a
+    parametric learning law inside (``law``; default paper 000's phase-lead law with a
+    zero-phase windowed-sinc cutoff, eq. 10, see :mod:`ilc_gym.rl.laws`). ``reset`` draws this
+    episode's variation of the base env (plant parameters, reference, noise) from ``np_random``
+    (:mod:`ilc_gym.rl.variations`), builds the base env for it and runs the first trial with
+    u_0 = y_d (nothing is learned yet). Every ``step(action)`` then sets the gain γ_j and the
+    cutoff f_j, updates u_j = law(u_{j−1}, e_{j−1}; γ_j, f_j) and runs trial j.
+
+    ## Action Space
+
+    ``Box(-1, 1, shape=(2,) or (2n,), float32)``: [gain, cutoff], or with ``per_joint=True``
+    [gain_1..gain_n, cutoff_1..cutoff_n]. Each entry a ∈ [−1, 1] maps, with s = (a + 1)/2, to
+
+    - gain γ = γ_min + s·(γ_max − γ_min) (linear; ``gain_range``, default (0, 2): 0 stops
+      learning, paper 000 uses 1),
+    - cutoff f = f_min·(f_max/f_min)^s (log scale; ``cutoff_range_hz``, default
+      (f_N/50, f_N), f_N = 1/(2 dt) the Nyquist frequency, where the kernel is the unit impulse:
+      no filtering).
+
+    Values outside [−1, 1] are clipped; NaN/inf or a wrong shape raise ``ValueError``.
+
+    ## Observation Space
+
+    ``Box(-10, 10, shape=(n·(2 + 2^M) + 1 + action_dim,), float32)``: the features of the last
+    trial's error (:func:`ilc_gym.rl.features.error_features`: per joint, log10 RMS relative
+    to the first trial, log10 RMS relative to the previous trial, log10 share of the error
+    energy in each of the 2^M wavelet-packet bands), then the trial fraction j/(trials − 1),
+    then the previous action (zeros after ``reset``).
+
+    ## Rewards
+
+    r_j = L_j/(trials − 1), L_j = log10(rms_0/rms_j) (decades below the first trial). The
+    undiscounted return of an episode is :func:`campaign_score`, the mean of L_1..L_{trials−1}
+    — a campaign that converges faster or lower scores higher. On termination r_j counts the
+    trials left as well, L_j·(trials − j)/(trials − 1), so a diverged campaign scores as if it
+    stayed where it stopped.
+
+    ## Starting State
+
+    The base env's variation and its seed come from ``np_random`` (or from the reset
+    options ``variation`` and ``base_seed``); the first trial has run when ``reset`` returns.
+
+    ## Episode End
+
+    Truncated after trial ``trials − 1`` (the campaign is complete). Terminated when trial j
+    diverges: rms_j > ``divergence_factor``·rms_0, or the base env flags ``diverged``.
+
+    ## Info
+
+    ``reset``: ``trial`` (0), ``rms``, ``rms_per_joint``, ``variation`` (the description of the
+    draw), ``base_seed``. ``step``: ``trial``, ``rms``, ``rms_per_joint``, ``gain`` (n,),
+    ``cutoff_hz`` (n,), ``level`` (L_j), ``diverged``; on the last step also ``score``
+    (the campaign score).
+
+    ## Arguments
+
+    - ``base_env``: the trial-contract env id (default ``"ILCLinear-v0"``); ``base_kwargs``:
+      its fixed keyword arguments.
+    - ``variations``: ``"default"`` (the base env's built-in family, see
+      :func:`ilc_gym.rl.variations.default_family`; none for unknown ids), ``None`` (no
+      randomization) or a family object; ``split``: ``"train"`` or ``"test"`` (held-out
+      references).
+    - ``law``: ``"phase-lead"``; ``law_kwargs``: its arguments (``lead`` 5, ``window`` 21,
+      ``normalize`` False).
+    - ``trials``: campaign length, ≥ 2 (default 50); ``per_joint``: one gain and cutoff per
+      joint (default False: shared).
+    - ``gain_range``, ``cutoff_range_hz``: the action ranges (see Action Space).
+    - ``level``, ``wavelet``: the packet decomposition of the features (default 3, ``"db4"``).
+    - ``divergence_factor``: see Episode End (default 10).
+
+    ## Version History
+
+    - v0: initial release.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+
+    def __init__(
+        self,
+        base_env: str = "ILCLinear-v0",
+        *,
+        base_kwargs: dict[str, Any] | None = None,
+        variations: str | VariationFamily | None = "default",
+        split: str = "train",
+        law: str = "phase-lead",
+        law_kwargs: dict[str, Any] | None = None,
+        trials: int = 50,
+        per_joint: bool = False,
+        gain_range: tuple[float, float] = (0.0, 2.0),
+        cutoff_range_hz: tuple[float, float] | None = None,
+        level: int = 3,
+        wavelet: str = "db4",
+        divergence_factor: float = 10.0,
+    ) -> None:
+        if not isinstance(base_env, str) or base_env not in gym.registry:
+            raise ValueError(f"base_env must be a registered env id, got {base_env!r}")
+        if split not in SPLITS:
+            raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
+        if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 2:
+            raise ValueError(f"trials must be an integer >= 2, got {trials!r}")
+        if not (np.isscalar(divergence_factor) and divergence_factor > 1):
+            raise ValueError(f"divergence_factor must be a number > 1, got {divergence_factor!r}")
+        self.base_env_id = base_env
+        self.base_kwargs = dict(base_kwargs or {})
+        self.family = default_family(base_env) if variations == "default" else variations
+        if isinstance(self.family, str):
+            raise ValueError(f'variations must be "default", None or a family, got {variations!r}')
+        self.split = split
+        self.trials = int(trials)
+        self.per_joint = bool(per_joint)
+        self.divergence_factor = float(divergence_factor)
+        self.law = make_law(law, **(law_kwargs or {}))
+        self.wavelet = wavelet
+
+        self._base: gym.Env | None = None
+        self._base_variation: Variation | None = None
+        probe = self.family.nominal() if self.family is not None else Variation()
+        _, info = self._make_base(probe).reset(seed=0)
+        self.p, self.n = np.shape(info["reference"])
+        self.dt = float(info["dt"])
+        self.joint_names = list(info["joint_names"])
+        self.level = check_level(level, self.p, wavelet)
+
+        nyquist = 0.5 / self.dt
+        self.gain_range = self._range(gain_range, "gain_range", minimum=0.0)
+        self.cutoff_range_hz = self._range(
+            cutoff_range_hz if cutoff_range_hz is not None else (nyquist / 50.0, nyquist),
+            "cutoff_range_hz",
+            minimum=0.0,
+            strict=True,
+        )
+        if self.cutoff_range_hz[1] > nyquist * (1 + 1e-12):
+            raise ValueError(
+                f"cutoff_range_hz must stay at or below the Nyquist frequency {nyquist:g} Hz, "
+                f"got {cutoff_range_hz!r}"
+            )
+        self._params = self.n if self.per_joint else 1
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2 * self._params,), dtype=np.float32)
+        dim = self.n * (2 + 2**self.level) + 1 + 2 * self._params
+        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(dim,), dtype=np.float32)
+        self._ready = False
+
+    # -- set-up -----------------------------------------------------------------------------
+    @staticmethod
+    def _range(
+        value: Any, name: str, *, minimum: float, strict: bool = False
+    ) -> tuple[float, float]:
+        try:
+            low, high = (float(v) for v in value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a pair (low, high), got {value!r}") from None
+        ok = np.isfinite(low) and np.isfinite(high) and low < high
+        ok = ok and (low > minimum if strict else low >= minimum)
+        if not ok:
+            rule = f"{minimum:g} < low < high" if strict else f"{minimum:g} <= low < high"
+            raise ValueError(f"{name} must be finite with {rule}, got {value!r}")
+        return low, high
+
+    def make_base_env(self, variation: Variation) -> gym.Env:
+        """A new base env for ``variation`` (the caller closes it)."""
+        kwargs = {**self.base_kwargs, **variation.env_kwargs}
+        return gym.make(self.base_env_id, disable_env_checker=True, **kwargs)
+
+    def _make_base(self, variation: Variation) -> gym.Env:
+        """The base env for ``variation`` (kept when the variation is the one it was built for)."""
+        if self._base is not None and variation is self._base_variation:
+            return self._base
+        if self._base is not None:
+            self._base.close()
+        self._base = self.make_base_env(variation)
+        self._base_variation = variation
+        return self._base
+
+    # -- the action map -----------------------------------------------------------------------
+    def schedule(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The (gain (n,), cutoff_hz (n,)) that ``action`` sets (see Action Space)."""
+        arr = np.asarray(action, dtype=np.float64)
+        if arr.shape != self.action_space.shape:
+            raise ValueError(f"action must have shape {self.action_space.shape}, got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"action must be finite, got {arr.tolist()}")
+        s = (np.clip(arr, -1.0, 1.0) + 1.0) / 2.0
+        g_lo, g_hi = self.gain_range
+        f_lo, f_hi = self.cutoff_range_hz
+        gain = g_lo + s[: self._params] * (g_hi - g_lo)
+        cutoff = np.minimum(f_lo * (f_hi / f_lo) ** s[self._params :], f_hi)
+        return np.broadcast_to(gain, (self.n,)).copy(), np.broadcast_to(cutoff, (self.n,)).copy()
+
+    def action_for(self, gain: float, cutoff_hz: float) -> np.ndarray:
+        """The action that sets ``gain`` and ``cutoff_hz`` on every joint (inverse map)."""
+        g_lo, g_hi = self.gain_range
+        f_lo, f_hi = self.cutoff_range_hz
+        a_gain = 2.0 * (gain - g_lo) / (g_hi - g_lo) - 1.0
+        a_cut = 2.0 * np.log(cutoff_hz / f_lo) / np.log(f_hi / f_lo) - 1.0
+        for name, a in (("gain", a_gain), ("cutoff_hz", a_cut)):
+            if not -1.0 - 1e-9 <= a <= 1.0 + 1e-9:
+                raise ValueError(f"{name} is outside the action range, got {gain, cutoff_hz}")
+        out = np.repeat([a_gain, a_cut], self._params).astype(np.float32)
+        return np.clip(out, -1.0, 1.0)
+
+    # -- episode ----------------------------------------------------------------------------
+    def _trial(self, command: np.ndarray, first: bool) -> dict[str, Any]:
+        """Run one base-env trial (after the seeded reset for the first, else a plain reset)."""
+        if not first:
+            self._base.reset()
+        error, _, _, _, info = self._base.step(command)
+        self._error = np.asarray(error, dtype=float)
+        return info
+
+    def _observation(self, rms_per_joint: np.ndarray) -> np.ndarray:
+        features = error_features(
+            self._error, self._rms0_joint, self._rms_prev, self.level, self.wavelet
+        )
+        fraction = [self._j / (self.trials - 1)]
+        obs = np.concatenate([features, fraction, self._prev_action])
+        self._rms_prev = rms_per_joint
+        return np.clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = sorted(set(options) - set(_RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"unknown reset options {unknown}; known: {list(_RESET_OPTIONS)}")
+        variation = options.get("variation")
+        if variation is None:
+            variation = (
+                self.family.sample(self.np_random, self.split)
+                if self.family is not None
+                else self._base_variation or Variation()
+            )
+        base_seed = options.get("base_seed")
+        if base_seed is None:
+            base_seed = int(self.np_random.integers(2**31 - 1))
+        base = self._make_base(variation)
+        _, base_info = base.reset(seed=int(base_seed))
+        reference = np.asarray(base_info["reference"], dtype=float)
+        if reference.shape != (self.p, self.n) or not np.isclose(base_info["dt"], self.dt):
+            raise ValueError(
+                f"the variation changed the trial's shape or dt: {reference.shape}, "
+                f"{base_info['dt']} (expected {(self.p, self.n)}, {self.dt})"
+            )
+        info = self._trial(self.law.reset(reference, self.dt), first=True)
+        self._rms0 = float(info["rms"])
+        if not np.isfinite(self._rms0) or self._rms0 <= 0:
+            raise ValueError(f"the first trial's RMS must be positive, got {self._rms0}")
+        self._rms0_joint = np.asarray(info["rms_per_joint"], dtype=float)
+        self._rms_prev = self._rms0_joint
+        self._levels: list[float] = []
+        self._j = 0
+        self._prev_action = np.zeros(self.action_space.shape, dtype=np.float64)
+        self._ready = True
+        obs = self._observation(self._rms0_joint)
+        return obs, {
+            "trial": 0,
+            "rms": self._rms0,
+            "rms_per_joint": self._rms0_joint.copy(),
+            "variation": dict(variation.description),
+            "base_seed": int(base_seed),
+        }
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if not self._ready:
+            raise ResetNeeded("ScheduleEnv: call reset() before step() (the campaign is over)")
+        gain, cutoff = self.schedule(action)
+        command = self.law.update(self._error, gain, cutoff)
+        info = self._trial(command, first=False)
+        self._j += 1
+        rms = float(info["rms"])
+        diverged = bool(info["diverged"]) or rms > self.divergence_factor * self._rms0
+        level = float(np.log10(self._rms0 / max(rms, np.finfo(float).tiny)))
+        terminated = diverged
+        truncated = not terminated and self._j == self.trials - 1
+        weight = (self.trials - self._j) if terminated else 1
+        reward = level * weight / (self.trials - 1)
+        self._levels.extend([level] * weight)
+        self._prev_action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        obs = self._observation(np.asarray(info["rms_per_joint"], dtype=float))
+        out = {
+            "trial": self._j,
+            "rms": rms,
+            "rms_per_joint": np.asarray(info["rms_per_joint"], dtype=float).copy(),
+            "gain": gain,
+            "cutoff_hz": cutoff,
+            "level": level,
+            "diverged": diverged,
+        }
+        if terminated or truncated:
+            self._ready = False
+            out["score"] = float(np.mean(self._levels))
+        return obs, float(reward), terminated, truncated, out
+
+    def close(self) -> None:
+        if self._base is not None:
+            self._base.close()
+            self._base = None
+            self._base_variation = None
+        super().close()
+
+
+class ILCLinearScheduleEnv(ScheduleEnv):
+    """:class:`ScheduleEnv` on ``ILCLinear-v0`` with its variation family around paper 000's
+    eq. 12 (:class:`ilc_gym.rl.variations.LinearTT3000Family`)."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("ILCLinear-v0", **kwargs)
+
+
+class ILCScaraScheduleEnv(ScheduleEnv):
+    """:class:`ScheduleEnv` on ``ILCScara-v0``."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("ILCScara-v0", **kwargs)

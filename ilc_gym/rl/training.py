@@ -1,0 +1,246 @@
+"""Training a schedule policy with stable-baselines3 (the engine of ``ilc-gym train``).
+
+``train`` builds ``n_envs`` copies of a schedule env (``SubprocVecEnv`` when ``n_envs > 1``,
+each copy seeded ``seed + i``; the workers ignore Ctrl-C so that the main process alone
+handles it), wraps them in ``VecMonitor`` (episode returns in ``monitor.csv``), and trains PPO
+(default) or SAC with stable-baselines3's default hyperparameters unless ``algo_kwargs``
+overrides them. Under ``out`` it writes
+
+- ``config.json`` at the start: env id and kwargs, algorithm and hyperparameters, seed,
+  ``n_envs``, requested timesteps (what ``ilc-gym evaluate`` needs to rebuild the env);
+- ``checkpoints/model_<steps>_steps.zip`` every ``checkpoint_every`` steps, each written to a
+  temporary file first and renamed, so an interruption never leaves a truncated checkpoint;
+- ``model.zip``, the final model, when training completes;
+- ``train.json`` at the end (also after Ctrl-C): timesteps done, wall time, whether it was
+  interrupted, the last checkpoint and the final model (None when interrupted);
+- ``tb/`` TensorBoard logs when ``tensorboard`` is installed.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import signal
+import time
+from dataclasses import asdict, dataclass
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecMonitor
+
+__all__ = ["ALGORITHMS", "TrainResult", "load_config", "load_model", "make_vec_env", "train"]
+
+ALGORITHMS = {"ppo": PPO, "sac": SAC}
+"""The stable-baselines3 algorithms ``train`` offers, by name."""
+
+
+def _algorithm(name: str) -> type[BaseAlgorithm]:
+    if name not in ALGORITHMS:
+        raise ValueError(f"algo must be one of {sorted(ALGORITHMS)}, got {name!r}")
+    return ALGORITHMS[name]
+
+
+@dataclass
+class TrainResult:
+    """What :func:`train` did (also written to ``out/train.json``)."""
+
+    out: str
+    timesteps: int
+    seconds: float
+    interrupted: bool
+    last_checkpoint: str | None
+    model: str | None
+
+
+def _make_env(env_id: str, env_kwargs: dict[str, Any], ignore_sigint: bool) -> gym.Env:
+    if ignore_sigint:  # a SubprocVecEnv worker: Ctrl-C is the main process's business
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    import ilc_gym  # noqa: F401  (registers the env ids in the worker)
+
+    return gym.make(env_id, **env_kwargs)
+
+
+def make_vec_env(
+    env_id: str,
+    n_envs: int = 1,
+    seed: int = 0,
+    env_kwargs: dict[str, Any] | None = None,
+    monitor_file: str | Path | None = None,
+) -> VecEnv:
+    """``n_envs`` seeded copies of ``env_id`` in a ``VecMonitor`` (subprocesses when > 1)."""
+    if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
+        raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
+    kwargs = dict(env_kwargs or {})
+    subprocess = n_envs > 1
+    fns = [partial(_make_env, env_id, kwargs, subprocess) for _ in range(n_envs)]
+    venv = SubprocVecEnv(fns) if subprocess else DummyVecEnv(fns)
+    venv.seed(seed)
+    return VecMonitor(venv, filename=None if monitor_file is None else str(monitor_file))
+
+
+def _atomic_save(model: BaseAlgorithm, path: Path) -> Path:
+    """``model.save`` to a temporary file renamed to ``path``: never a truncated file."""
+    tmp = path.with_name(f".{path.stem}.tmp.zip")
+    model.save(tmp)
+    os.replace(tmp, path)
+    return path
+
+
+class _Progress(BaseCallback):
+    """Checkpoints every ``every`` steps and a tqdm progress bar with the mean campaign score."""
+
+    def __init__(self, folder: Path, every: int, total: int, progress: bool) -> None:
+        super().__init__()
+        self.folder, self.every, self.total, self.progress = folder, every, total, progress
+        self.last: Path | None = None
+        self._next = every
+        self._bar = None
+
+    def _on_training_start(self) -> None:
+        self.folder.mkdir(parents=True, exist_ok=True)
+        if self.progress:
+            from tqdm.auto import tqdm
+
+            self._bar = tqdm(total=self.total, unit="step", desc="training")
+
+    def _on_step(self) -> bool:
+        steps = self.num_timesteps
+        if self._bar is not None:
+            self._bar.n = min(steps, self.total)
+            returns = [episode["r"] for episode in self.model.ep_info_buffer]
+            if returns:
+                self._bar.set_postfix(score=f"{np.mean(returns):.3f}", refresh=False)
+            self._bar.refresh()
+        if steps >= self._next:
+            self.last = _atomic_save(self.model, self.folder / f"model_{steps}_steps.zip")
+            self._next = (steps // self.every + 1) * self.every
+        return True
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+
+def train(
+    env_id: str = "ILCLinearSchedule-v0",
+    *,
+    out: str | Path,
+    algo: str = "ppo",
+    timesteps: int = 50_000,
+    seed: int = 0,
+    n_envs: int = 1,
+    checkpoint_every: int = 10_000,
+    env_kwargs: dict[str, Any] | None = None,
+    algo_kwargs: dict[str, Any] | None = None,
+    progress: bool = True,
+    tensorboard: bool | None = None,
+    torch_threads: int | None = 1,
+    verbose: int = 0,
+) -> TrainResult:
+    """Train ``algo`` on ``env_id`` for ``timesteps`` steps and save under ``out``.
+
+    Args:
+        env_id: a schedule env id (or any Box-action env id).
+        out: output folder (created).
+        algo: ``"ppo"`` or ``"sac"``.
+        timesteps: total environment steps (trials), summed over the copies.
+        seed: seeds the algorithm and the env copies (copy i: ``seed + i``).
+        n_envs: parallel env copies (``SubprocVecEnv`` when > 1).
+        checkpoint_every: steps between checkpoints.
+        env_kwargs: keyword arguments of ``gym.make(env_id, ...)``.
+        algo_kwargs: stable-baselines3 hyperparameters overriding its defaults.
+        progress: show a progress bar (with the mean episode return, i.e. campaign score).
+        tensorboard: write TensorBoard logs (default: when tensorboard is installed).
+        torch_threads: ``torch.set_num_threads`` for the run (default 1: the networks are tiny
+            and the env copies need the cores); None leaves torch's setting.
+        verbose: stable-baselines3 verbosity.
+
+    A KeyboardInterrupt (Ctrl-C) stops training; the checkpoints written so far are kept and
+    ``train.json`` records the interruption (no ``model.zip`` is written then).
+    """
+    cls = _algorithm(algo)
+    for name, value in (("timesteps", timesteps), ("checkpoint_every", checkpoint_every)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    env_kwargs = dict(env_kwargs or {})
+    algo_kwargs = dict(algo_kwargs or {})
+    if tensorboard is None:
+        tensorboard = importlib.util.find_spec("tensorboard") is not None
+    config = {
+        "env_id": env_id,
+        "env_kwargs": env_kwargs,
+        "algo": algo,
+        "algo_kwargs": algo_kwargs,
+        "seed": seed,
+        "n_envs": n_envs,
+        "timesteps": timesteps,
+    }
+    (out / "config.json").write_text(json.dumps(config, indent=2))
+    if torch_threads is not None:
+        import torch
+
+        torch.set_num_threads(int(torch_threads))
+
+    start = time.perf_counter()
+    venv = make_vec_env(env_id, n_envs, seed, env_kwargs, monitor_file=out / "monitor.csv")
+    callback = _Progress(out / "checkpoints", int(checkpoint_every), int(timesteps), progress)
+    model: BaseAlgorithm | None = None
+    interrupted = False
+    final: Path | None = None
+    try:
+        model = cls(
+            "MlpPolicy",
+            venv,
+            seed=seed,
+            verbose=verbose,
+            tensorboard_log=str(out / "tb") if tensorboard else None,
+            **algo_kwargs,
+        )
+        model.learn(total_timesteps=int(timesteps), callback=callback)
+        final = _atomic_save(model, out / "model.zip")
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        callback.close()
+        venv.close()
+    result = TrainResult(
+        out=str(out),
+        timesteps=0 if model is None else int(model.num_timesteps),
+        seconds=time.perf_counter() - start,
+        interrupted=interrupted,
+        last_checkpoint=None if callback.last is None else str(callback.last),
+        model=None if final is None else str(final),
+    )
+    (out / "train.json").write_text(json.dumps(asdict(result), indent=2))
+    return result
+
+
+def load_config(folder: str | Path) -> dict[str, Any]:
+    """The ``config.json`` of a training folder."""
+    path = Path(folder) / "config.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"no config.json in {folder} (not a training folder?)")
+    return json.loads(path.read_text())
+
+
+def load_model(path: str | Path, algo: str | None = None) -> BaseAlgorithm:
+    """A saved model (``.zip``); ``algo`` defaults to the one in the folder's config.json."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no model file {path}")
+    if algo is None:
+        for folder in (path.parent, path.parent.parent):
+            if (folder / "config.json").is_file():
+                algo = load_config(folder)["algo"]
+                break
+    return _algorithm(algo or "ppo").load(path, device="cpu")

@@ -104,7 +104,8 @@ def test_time_varying_filter_with_equal_cutoffs_is_the_constant_filter():
         np.testing.assert_allclose(varying, constant, atol=1e-14)
     bank = HammingSincBank([3.0, 17.0, 30.0], DT, 11)
     np.testing.assert_allclose(
-        bank.filter(x, np.ones(70, dtype=int), lead=4), zero_phase_filter(x, 17.0, DT, 11, lead=4),
+        bank.filter(x, np.ones(70, dtype=int), lead=4),
+        zero_phase_filter(x, 17.0, DT, 11, lead=4),
         atol=1e-14,
     )
 

@@ -1,5 +1,12 @@
 """Policy-free ILC agents: ``reset(reference, dt) -> command``, ``update(error) -> command``."""
 
 from ilc_gym.agents.phase_lead import PhaseLeadILC, phase_lead_update
+from ilc_gym.agents.wavelet_tuning import WaveletTuningILC, region_cutoffs, wavelet_tuning_update
 
-__all__ = ["PhaseLeadILC", "phase_lead_update"]
+__all__ = [
+    "PhaseLeadILC",
+    "WaveletTuningILC",
+    "phase_lead_update",
+    "region_cutoffs",
+    "wavelet_tuning_update",
+]

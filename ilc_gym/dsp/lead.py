@@ -20,11 +20,11 @@ def lead_shift(x: np.ndarray, lead: int) -> np.ndarray:
         lead: integer number of samples (negative: a lag).
 
     Returns:
-        A new array of the shape of ``x``.
+        A new array of the shape and dtype of ``x``.
     """
     if isinstance(lead, bool) or not isinstance(lead, (int, np.integer)):
         raise ValueError(f"lead must be an integer number of samples, got {lead!r}")
-    x = np.asarray(x, dtype=float)
+    x = np.asarray(x)
     if x.ndim not in (1, 2) or x.shape[0] < 1:
         raise ValueError(f"x must have shape (p,) or (p, n) with p >= 1, got {x.shape}")
     p = x.shape[0]

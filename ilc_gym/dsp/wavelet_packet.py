@@ -64,16 +64,16 @@ def packet_band_edges(level: int, dt: float) -> np.ndarray:
     return np.linspace(0.0, 0.5 / dt, 2**level + 1)
 
 
-def _reconstruct_leaf(tree: pywt.WaveletPacket, path: str, p: int) -> np.ndarray:
-    """One leaf's coefficients synthesized up the tree alone (zeros in every other node);
-    time along the last axis."""
-    rec = tree[path].data
+def _reconstruct_leaf(
+    coefficients: np.ndarray, path: str, sizes: list[int], wavelet: pywt.Wavelet, mode: str
+) -> np.ndarray:
+    """One leaf's coefficients synthesized up the tree alone (zeros in every other node), time
+    along the last axis; ``sizes[d]`` is the length of the nodes at depth d (sizes[0] = p)."""
+    rec = coefficients
     for depth in range(len(path), 0, -1):
         approx, detail = (rec, None) if path[depth - 1] == "a" else (None, rec)
-        rec = pywt.idwt(approx, detail, tree.wavelet, tree.mode, axis=-1)
-        parent = path[: depth - 1]
-        size = tree[parent].data.shape[-1] if parent else p
-        rec = rec[..., :size]  # the synthesis may be longer than its parent node: trim to it
+        rec = pywt.idwt(approx, detail, wavelet, mode, axis=-1)
+        rec = rec[..., : sizes[depth - 1]]  # the synthesis may be longer than its parent node
     return rec
 
 
@@ -100,16 +100,22 @@ def packet_bands(
     check_mode(mode)
     if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or level < 1:
         raise ValueError(f"level must be a positive integer, got {level!r}")
-    deepest = max_packet_level(p, wavelet)
+    wave = pywt.Wavelet(wavelet)
+    deepest = int(pywt.dwt_max_level(p, wave.dec_len))
     if level > deepest:
         raise ValueError(
             f"level={level} is too deep for p={p} samples with wavelet {wavelet!r} "
             f"(PyWavelets dwt_max_level: {deepest}); use a lower level or a shorter wavelet"
         )
     # PyWavelets is fastest along a contiguous last axis: work on (n, p), return (2^M, p, n)
-    tree = pywt.WaveletPacket(np.ascontiguousarray(x.T), wavelet, mode=mode, maxlevel=level)
+    tree = pywt.WaveletPacket(np.ascontiguousarray(x.T), wave, mode=mode, maxlevel=level)
     leaves = tree.get_level(level, order="freq")
-    bands = np.stack([_reconstruct_leaf(tree, leaf.path, p) for leaf in leaves])
+    sizes = [p]
+    for _ in range(level):
+        sizes.append(pywt.dwt_coeff_len(sizes[-1], wave.dec_len, mode))
+    bands = np.empty((len(leaves), *x.T.shape))
+    for i, leaf in enumerate(leaves):
+        bands[i] = _reconstruct_leaf(leaf.data, leaf.path, sizes, wave, mode)
     return np.swapaxes(bands, 1, 2) if x.ndim == 2 else bands
 
 

@@ -129,6 +129,7 @@ def test_noise_is_seeded_from_np_random():
     assert 0.01 < np.std(noise) < 0.02  # difference of two N(0, 0.01²) streams: std 0.0141
 
 
+@pytest.mark.filterwarnings("ignore::scipy.signal.BadCoefficients")
 def test_input_injection_adds_a_feedforward_at_the_plant_input():
     dt = 0.01
     plant_p = signal.lti([10.0], [1.0, 2.0, 0.0])  # motor-like: 10 / (s (s + 2))

@@ -7,7 +7,7 @@ clipping, the error/reward/info of a trial, and divergence flags. See ``DESIGN.m
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -25,7 +25,7 @@ class TrialEnv(gym.Env):
     then call :meth:`_build_spaces`; and implement ``_run_trial(command) -> (output, diverged)``.
     """
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 4}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     _reference: np.ndarray
     _dt: float
@@ -85,23 +85,28 @@ class TrialEnv(gym.Env):
         output, diverged = self._run_trial(applied)
         self._ready = False
         self._trials_run += 1
-        finite = np.isfinite(output)
-        if not finite.all():
-            diverged = True
-        error = self._reference - np.where(finite, output, 0.0)
         bound = self._divergence_bound
-        if not diverged and np.max(np.abs(error)) > bound:
+        if np.isfinite(output).all():
+            error = self._reference - output
+            peak = float(np.abs(error).max())
+            diverged = diverged or peak > bound
+        else:  # the simulation blew up: report a finite, clipped error
+            error = self._reference - np.nan_to_num(output, nan=0.0, posinf=bound, neginf=-bound)
             diverged = True
-        error = np.clip(error, -bound, bound) if diverged else error
-        rms_per_joint = np.sqrt(np.mean(error**2, axis=0))
-        rms = float(np.sqrt(np.mean(error**2)))
+        if diverged:
+            error = np.clip(error, -bound, bound)
+            peak = float(np.abs(error).max())
+        squares = error * error
+        p, n = error.shape
+        rms_per_joint = np.sqrt(squares.sum(axis=0) / p)
+        rms = float(np.sqrt(squares.sum() / (p * n)))
         self._last = {"output": output, "error": error}
         info = {
-            "output": np.where(finite, output, np.nan),
+            "output": output,
             "command": applied,
             "rms": rms,
             "rms_per_joint": rms_per_joint,
-            "max_abs_error": float(np.max(np.abs(error))),
+            "max_abs_error": peak,
             "clipped": clipped,
             "trial": self._trials_run,
             "diverged": bool(diverged),
@@ -123,7 +128,9 @@ class TrialEnv(gym.Env):
         try:
             arr = np.array(command, dtype=np.float64)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"command must be a numeric array of shape {self._reference.shape}: {exc}") from None
+            raise ValueError(
+                f"command must be a numeric array of shape {self._reference.shape}: {exc}"
+            ) from None
         if arr.shape != self._reference.shape:
             raise ValueError(
                 f"command has shape {arr.shape}, expected {self._reference.shape} "

@@ -1,5 +1,11 @@
-"""The figures people want to look at; every function returns a matplotlib ``Figure``."""
+"""The figures people want to look at; every function returns a matplotlib ``Figure``.
 
+Figures are built on the Agg canvas without pyplot state, so they work headless; save them
+with ``fig.savefig(path)``.
+"""
+
+from ilc_gym.plotting.analysis import plot_contraction, plot_norrlof
+from ilc_gym.plotting.campaign import plot_rms
 from ilc_gym.plotting.wavelet import (
     plot_band_components,
     plot_band_signals,
@@ -10,6 +16,9 @@ from ilc_gym.plotting.wavelet import (
 __all__ = [
     "plot_band_components",
     "plot_band_signals",
+    "plot_contraction",
     "plot_cutoffs",
     "plot_distribution_index",
+    "plot_norrlof",
+    "plot_rms",
 ]

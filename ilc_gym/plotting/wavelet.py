@@ -20,6 +20,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ilc_gym.dsp import distribution_index, packet_band_edges, packet_bands
+from ilc_gym.plotting._figure import new_figure
 
 __all__ = ["plot_band_components", "plot_band_signals", "plot_cutoffs", "plot_distribution_index"]
 
@@ -60,7 +61,7 @@ def plot_band_signals(
     bands = packet_bands(error, level, wavelet, mode) * scale
     edges = packet_band_edges(level, dt)
     k = np.arange(error.size)
-    fig = Figure(figsize=(8, 5), layout="constrained")
+    fig = new_figure(8, 5, layout="constrained")
     ax = fig.add_subplot(projection="3d")
     for i, band in enumerate(bands):
         ax.plot(
@@ -93,7 +94,7 @@ def plot_distribution_index(
     scale, unit = _unit(degrees)
     index = distribution_index(packet_bands(error, level, wavelet, mode), measure)
     k = np.arange(error.size)
-    fig = Figure(figsize=(8, 5), layout="constrained")
+    fig = new_figure(8, 5, layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)
     top.plot(k, error * scale, lw=1.0)
     top.set_ylabel(f"error ({unit})")
@@ -125,7 +126,7 @@ def plot_band_components(
     bands = packet_bands(error, level, wavelet, mode) * scale
     edges = packet_band_edges(level, dt)
     regions = np.arange(1, bands.shape[0] + 1)
-    fig = Figure(figsize=(3.2 * len(samples), 3.4), layout="constrained")
+    fig = new_figure(3.2 * len(samples), 3.4, layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(samples), sharey=True))
     for ax, k in zip(axes, samples, strict=True):
         values = bands[:, k]
@@ -160,7 +161,7 @@ def plot_cutoffs(
     if cutoffs.ndim != 2:
         raise ValueError(f"cutoffs_hz must have shape (p,) or (p, n), got {np.shape(cutoffs_hz)}")
     t = np.arange(cutoffs.shape[0]) * dt
-    fig = Figure(figsize=(8, 5 if error is not None else 3.2), layout="constrained")
+    fig = new_figure(8, 5 if error is not None else 3.2, layout="constrained")
     axes = np.atleast_1d(fig.subplots(2 if error is not None else 1, 1, sharex=True))
     ax = axes[0]
     for i in range(cutoffs.shape[1]):

@@ -6,5 +6,19 @@ with ``fig.savefig(path)``.
 
 from ilc_gym.plotting.analysis import plot_contraction, plot_norrlof
 from ilc_gym.plotting.campaign import plot_rms
+from ilc_gym.plotting.wavelet import (
+    plot_band_components,
+    plot_band_signals,
+    plot_cutoffs,
+    plot_distribution_index,
+)
 
-__all__ = ["plot_contraction", "plot_norrlof", "plot_rms"]
+__all__ = [
+    "plot_band_components",
+    "plot_band_signals",
+    "plot_contraction",
+    "plot_cutoffs",
+    "plot_distribution_index",
+    "plot_norrlof",
+    "plot_rms",
+]

@@ -6,6 +6,7 @@ with ``fig.savefig(path)``.
 
 from ilc_gym.plotting.analysis import plot_contraction, plot_norrlof
 from ilc_gym.plotting.campaign import plot_rms
+from ilc_gym.plotting.schedule import plot_relative_rms, plot_schedule
 from ilc_gym.plotting.wavelet import (
     plot_band_components,
     plot_band_signals,
@@ -20,5 +21,7 @@ __all__ = [
     "plot_cutoffs",
     "plot_distribution_index",
     "plot_norrlof",
+    "plot_relative_rms",
     "plot_rms",
+    "plot_schedule",
 ]

@@ -11,7 +11,9 @@ seed, so every method sees the same plant, reference and measurement-noise seque
   on the base env (:func:`hand_designed_agents`): ``"phase-lead"`` is paper 000's
   conventional ILC with γ = 1, the schedule env's lead and window, and its cutoff at the
   nominal model's learnable bandwidth f_b (paper 000 Experiment 1: "this learnable bandwidth
-  will yield the best learning performance for conventional ILC").
+  will yield the best learning performance for conventional ILC"); ``"wavelet-tuning"`` is
+  paper 000's cutoff-tuning law with the same γ, lead, window and f_b, level M = 3 and its
+  other defaults (db4, ``band_mapping="paper"``).
 
 Each campaign is scored by :func:`ilc_gym.rl.campaign_score` (the schedule env's return), so
 all methods are judged by one rule, including its divergence cut-off.
@@ -21,15 +23,17 @@ from __future__ import annotations
 
 import csv
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from ilc_gym import analysis
-from ilc_gym.agents import PhaseLeadILC
+from ilc_gym.agents import PhaseLeadILC, WaveletTuningILC
+from ilc_gym.plotting import plot_relative_rms, plot_schedule
 from ilc_gym.rl.schedule_env import ScheduleEnv, campaign_levels
 from ilc_gym.rl.variations import Variation, held_out
 from ilc_gym.trial import Agent, run_campaign
@@ -97,6 +101,14 @@ def hand_designed_agents(env: ScheduleEnv, bandwidth_hz: float) -> dict[str, Cal
             gain=1.0,
             lead=law.lead,
             cutoff_hz=bandwidth_hz,
+            window=law.window,
+            normalize=law.normalize,
+        ),
+        "wavelet-tuning": lambda: WaveletTuningILC(
+            bandwidth_hz,
+            level=3,
+            gain=1.0,
+            lead=law.lead,
             window=law.window,
             normalize=law.normalize,
         ),
@@ -203,6 +215,40 @@ class Evaluation:
             g: {m: float(np.mean(v)) for m, v in by.items()} for g, by in sorted(groups.items())
         }
 
+    def relative_rms(self, method: str, campaigns: Sequence[Campaign] | None = None) -> np.ndarray:
+        """(campaigns, trials) rms_j/rms_0 of ``method`` (held after a cut-off)."""
+        runs = self.of(method) if campaigns is None else campaigns
+        return np.stack([np.concatenate([[1.0], 10.0**-c.levels]) for c in runs])
+
+    def figures(self) -> dict[str, Figure]:
+        """``rms``: relative RMS per held-out reference and method; ``schedule``: the learned
+        gain and cutoff over trials (when a learned method was evaluated)."""
+        references = list(dict.fromkeys(_reference(c.description) for c in self.campaigns))
+        groups = {
+            ref: {
+                m: self.relative_rms(m, [c for c in self.of(m) if _reference(c.description) == ref])
+                for m in self.methods
+            }
+            for ref in references
+        }
+        figures = {"rms": plot_relative_rms(groups, title="held-out variations")}
+        learned = self.of("learned")
+        if learned:
+            width = self.config.get("trials", max(c.gain.shape[0] for c in learned) + 1) - 1
+            gain = np.full((len(learned), width), np.nan)
+            cutoff = np.full((len(learned), width), np.nan)
+            for k, c in enumerate(learned):
+                gain[k, : c.gain.shape[0]] = c.gain[:, 0]
+                cutoff[k, : c.gain.shape[0]] = c.cutoff_hz[:, 0]
+            figures["schedule"] = plot_schedule(
+                gain,
+                cutoff,
+                [_reference(c.description) for c in learned],
+                bandwidth_hz=self.config.get("design_bandwidth_hz"),
+                title="learned schedule (joint 0)",
+            )
+        return figures
+
     def table(self) -> str:
         """The summary as a fixed-width text table (what ``ilc-gym evaluate`` prints)."""
         rows = self.summary()
@@ -271,7 +317,7 @@ class Evaluation:
                         )
         written.append(path)
         path = out / "summary.json"
-        by_reference = self.breakdown(lambda d: str(d.get("reference", "")).split("(")[0])
+        by_reference = self.breakdown(_reference)
         payload = {
             "config": self.config,
             "summary": rows,
@@ -291,7 +337,16 @@ class Evaluation:
         }
         path.write_text(json.dumps(payload, indent=2, default=_jsonable))
         written.append(path)
+        for name, fig in self.figures().items():
+            path = out / f"{name}.png"
+            fig.savefig(path, dpi=100)
+            written.append(path)
         return written
+
+
+def _reference(description: dict[str, Any]) -> str:
+    """The reference family of a variation ("raised-cosines(K=2, ...)" → "raised-cosines")."""
+    return str(description.get("reference", "")).split("(")[0]
 
 
 def _jsonable(value: Any) -> Any:

@@ -21,6 +21,8 @@ from __future__ import annotations
 import numpy as np
 import pywt
 
+from ilc_gym.dsp import max_packet_level
+
 __all__ = ["FLOOR", "OBS_BOUND", "band_energy_shares", "check_level", "error_features"]
 
 FLOOR = 1e-9
@@ -33,11 +35,9 @@ _MODE = "periodization"
 
 def check_level(level: int, p: int, wavelet: str) -> int:
     """``level`` as an int after checking the wavelet name and that p samples allow it."""
-    if not isinstance(wavelet, str) or wavelet not in pywt.wavelist(kind="discrete"):
-        raise ValueError(f"wavelet must be a discrete PyWavelets wavelet name, got {wavelet!r}")
     if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or level < 1:
         raise ValueError(f"level must be a positive integer, got {level!r}")
-    deepest = pywt.dwt_max_level(p, pywt.Wavelet(wavelet).dec_len)
+    deepest = max_packet_level(p, wavelet)  # checks the wavelet name
     if level > deepest:
         raise ValueError(
             f"level={level} is too deep for p={p} samples with wavelet {wavelet!r} "

@@ -18,7 +18,11 @@ from collections.abc import Sequence
 __all__ = ["build_parser", "main"]
 
 # modules whose register(subparsers) adds subcommands, in the order `--help` lists them
-_COMMAND_MODULES = ("ilc_gym.commands.demo",)
+_COMMAND_MODULES = (
+    "ilc_gym.commands.demo",
+    "ilc_gym.commands.train",
+    "ilc_gym.commands.evaluate",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -47,6 +47,7 @@ __all__ = [
     "hand_designed_agents",
     "policy_campaign",
     "sb3_policy",
+    "variation_groups",
 ]
 
 Policy = Callable[[np.ndarray], np.ndarray]
@@ -65,6 +66,8 @@ class Campaign:
         score: mean of ``levels`` (the schedule env's return).
         diverged: the campaign was cut off (divergence rule of the schedule env).
         gain, cutoff_hz: (trials run − 1, n) the schedule applied (None for fixed laws).
+        groups: category → group of the variation (always ``"reference"``; the family may
+            add more, e.g. ``"plant"``), for the breakdown tables.
     """
 
     method: str
@@ -76,6 +79,7 @@ class Campaign:
     diverged: bool
     gain: np.ndarray | None = None
     cutoff_hz: np.ndarray | None = None
+    groups: dict[str, str] = field(default_factory=dict)
 
     @property
     def final_ratio(self) -> float:
@@ -206,14 +210,34 @@ class Evaluation:
             rows.append(row)
         return rows
 
-    def breakdown(self, key: Callable[[dict[str, Any]], str]) -> dict[str, dict[str, float]]:
-        """Mean score per group of variations (``key(description)``) and method."""
-        groups: dict[str, dict[str, list[float]]] = {}
+    def breakdowns(self) -> dict[str, dict[str, dict[str, float]]]:
+        """Mean score per category, group of variations and method:
+        ``{category: {group: {method: mean score}}}``."""
+        out: dict[str, dict[str, dict[str, list[float]]]] = {}
         for c in self.campaigns:
-            groups.setdefault(key(c.description), {}).setdefault(c.method, []).append(c.score)
+            for category, group in c.groups.items():
+                by = out.setdefault(category, {}).setdefault(group, {})
+                by.setdefault(c.method, []).append(c.score)
         return {
-            g: {m: float(np.mean(v)) for m, v in by.items()} for g, by in sorted(groups.items())
+            cat: {g: {m: float(np.mean(v)) for m, v in by.items()} for g, by in groups.items()}
+            for cat, groups in out.items()
         }
+
+    def breakdown_table(self) -> str:
+        """:meth:`breakdowns` as text: one block per category, one column per method."""
+        methods = self.methods
+        lines = []
+        for category, groups in self.breakdowns().items():
+            head = f"{category:<24}" + "".join(f"{m:>16}" for m in methods)
+            lines += [head, "-" * len(head)]
+            for group, by in groups.items():
+                count = sum(1 for c in self.of(methods[0]) if c.groups.get(category) == group)
+                label = f"{group} ({count})"
+                lines.append(
+                    f"{label:<18}" + "".join(f"{by.get(m, np.nan):>16.3f}" for m in methods)
+                )
+            lines.append("")
+        return "\n".join(lines).rstrip()
 
     def relative_rms(self, method: str, campaigns: Sequence[Campaign] | None = None) -> np.ndarray:
         """(campaigns, trials) rms_j/rms_0 of ``method`` (held after a cut-off)."""
@@ -223,10 +247,10 @@ class Evaluation:
     def figures(self) -> dict[str, Figure]:
         """``rms``: relative RMS per held-out reference and method; ``schedule``: the learned
         gain and cutoff over trials (when a learned method was evaluated)."""
-        references = list(dict.fromkeys(_reference(c.description) for c in self.campaigns))
+        references = list(dict.fromkeys(c.groups["reference"] for c in self.campaigns))
         groups = {
             ref: {
-                m: self.relative_rms(m, [c for c in self.of(m) if _reference(c.description) == ref])
+                m: self.relative_rms(m, [c for c in self.of(m) if c.groups["reference"] == ref])
                 for m in self.methods
             }
             for ref in references
@@ -243,7 +267,7 @@ class Evaluation:
             figures["schedule"] = plot_schedule(
                 gain,
                 cutoff,
-                [_reference(c.description) for c in learned],
+                [c.groups["reference"] for c in learned],
                 bandwidth_hz=self.config.get("design_bandwidth_hz"),
                 title="learned schedule (joint 0)",
             )
@@ -317,11 +341,10 @@ class Evaluation:
                         )
         written.append(path)
         path = out / "summary.json"
-        by_reference = self.breakdown(_reference)
         payload = {
             "config": self.config,
             "summary": rows,
-            "by_reference": by_reference,
+            "breakdowns": self.breakdowns(),
             "campaigns": [
                 {
                     "method": c.method,
@@ -344,9 +367,13 @@ class Evaluation:
         return written
 
 
-def _reference(description: dict[str, Any]) -> str:
-    """The reference family of a variation ("raised-cosines(K=2, ...)" → "raised-cosines")."""
-    return str(description.get("reference", "")).split("(")[0]
+def variation_groups(family: Any, description: dict[str, Any]) -> dict[str, str]:
+    """The breakdown groups of a variation: its reference family ("raised-cosines(K=2, ...)"
+    → "raised-cosines") and whatever ``family.categories(description)`` adds."""
+    groups = {"reference": str(description.get("reference", "")).split("(")[0]}
+    if hasattr(family, "categories"):
+        groups.update(family.categories(description))
+    return groups
 
 
 def _jsonable(value: Any) -> Any:
@@ -405,8 +432,11 @@ def evaluate(
     try:
         for i, variation in enumerate(cases):
             base_seed = seed * 1_000_000 + i
+            groups = variation_groups(env.family, variation.description)
             for _, run in methods:
-                campaigns.append(run(variation, base_seed, i))
+                campaign = run(variation, base_seed, i)
+                campaign.groups = dict(groups)
+                campaigns.append(campaign)
                 if bar is not None:
                     bar.update(1)
     finally:

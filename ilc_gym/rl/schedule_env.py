@@ -113,11 +113,13 @@ class ScheduleEnv(gym.Env):
 
     ## Rewards
 
-    r_j = L_j/(trials − 1), L_j = log10(rms_0/rms_j) (decades below the first trial). The
-    undiscounted return of an episode is :func:`campaign_score`, the mean of L_1..L_{trials−1}
-    — a campaign that converges faster or lower scores higher. On termination r_j counts the
-    trials left as well, L_j·(trials − j)/(trials − 1), so a diverged campaign scores as if it
-    stayed where it stopped.
+    r_j = (T − j)/(T − 1) · log10(rms_{j−1}/rms_j), T = ``trials``: this trial's improvement
+    in decades, counted once for every trial of the campaign from j on. The undiscounted
+    return is then exactly :func:`campaign_score`, the mean over trials 1..T−1 of
+    L_j = log10(rms_0/rms_j) (decades below the first trial), because
+    Σ_j L_j = Σ_i (T − i)·log10(rms_{i−1}/rms_i): a campaign that converges faster or lower
+    scores higher, and each reward is the immediate effect of its action. A terminated
+    (diverged) campaign scores as if it stayed at its last level, with no extra penalty term.
 
     ## Starting State
 
@@ -333,6 +335,7 @@ class ScheduleEnv(gym.Env):
         self._rms0_joint = np.asarray(info["rms_per_joint"], dtype=float)
         self._rms_prev = self._rms0_joint
         self._levels: list[float] = []
+        self._level = 0.0
         self._j = 0
         self._prev_action = np.zeros(self.action_space.shape, dtype=np.float64)
         self._ready = True
@@ -357,9 +360,10 @@ class ScheduleEnv(gym.Env):
         level = float(np.log10(self._rms0 / max(rms, np.finfo(float).tiny)))
         terminated = diverged
         truncated = not terminated and self._j == self.trials - 1
-        weight = (self.trials - self._j) if terminated else 1
-        reward = level * weight / (self.trials - 1)
-        self._levels.extend([level] * weight)
+        remaining = self.trials - self._j
+        reward = (level - self._level) * remaining / (self.trials - 1)
+        self._level = level
+        self._levels.extend([level] * (remaining if terminated else 1))
         self._prev_action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         obs = self._observation(np.asarray(info["rms_per_joint"], dtype=float))
         out = {

@@ -3,8 +3,8 @@
 ``train`` builds ``n_envs`` copies of a schedule env (``SubprocVecEnv`` when ``n_envs > 1``,
 each copy seeded ``seed + i``; the workers ignore Ctrl-C so that the main process alone
 handles it), wraps them in ``VecMonitor`` (episode returns in ``monitor.csv``), and trains PPO
-(default) or SAC with stable-baselines3's default hyperparameters unless ``algo_kwargs``
-overrides them. Under ``out`` it writes
+(default) or SAC with stable-baselines3's default hyperparameters except
+:data:`DEFAULT_ALGO_KWARGS`, unless ``algo_kwargs`` overrides them. Under ``out`` it writes
 
 - ``config.json`` at the start: env id and kwargs, algorithm and hyperparameters, seed,
   ``n_envs``, requested timesteps (what ``ilc-gym evaluate`` needs to rebuild the env);
@@ -35,10 +35,42 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecMonitor
 
-__all__ = ["ALGORITHMS", "TrainResult", "load_config", "load_model", "make_vec_env", "train"]
+__all__ = [
+    "ALGORITHMS",
+    "DEFAULT_ALGO_KWARGS",
+    "TrainResult",
+    "algo_kwargs_for",
+    "load_config",
+    "load_model",
+    "make_vec_env",
+    "train",
+]
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
 """The stable-baselines3 algorithms ``train`` offers, by name."""
+
+DEFAULT_ALGO_KWARGS: dict[str, dict[str, Any]] = {
+    "ppo": {"policy_kwargs": {"log_std_init": -1.0}},
+    "sac": {"buffer_size": 100_000},
+}
+"""Where ``train`` departs from stable-baselines3's defaults. PPO: an initial exploration
+standard deviation of e^−1 ≈ 0.37 of the action half-range instead of 1 (with 1, clipping to
+[−1, 1] makes the early policy close to the random one and short runs end worse than the
+untrained mean action). SAC: a replay buffer of 10⁵ trials instead of 10⁶ (a long run's worth;
+less memory). ``algo_kwargs`` override these (``policy_kwargs`` entries one by one)."""
+
+
+def algo_kwargs_for(algo: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """:data:`DEFAULT_ALGO_KWARGS` of ``algo`` updated with ``overrides``."""
+    merged = {
+        k: dict(v) if isinstance(v, dict) else v for k, v in DEFAULT_ALGO_KWARGS[algo].items()
+    }
+    for key, value in (overrides or {}).items():
+        if key == "policy_kwargs" and isinstance(value, dict):
+            merged[key] = {**merged.get(key, {}), **value}
+        else:
+            merged[key] = value
+    return merged
 
 
 def _algorithm(name: str) -> type[BaseAlgorithm]:
@@ -156,7 +188,8 @@ def train(
         n_envs: parallel env copies (``SubprocVecEnv`` when > 1).
         checkpoint_every: steps between checkpoints.
         env_kwargs: keyword arguments of ``gym.make(env_id, ...)``.
-        algo_kwargs: stable-baselines3 hyperparameters overriding its defaults.
+        algo_kwargs: stable-baselines3 hyperparameters overriding :data:`DEFAULT_ALGO_KWARGS`
+            and stable-baselines3's defaults.
         progress: show a progress bar (with the mean episode return, i.e. campaign score).
         tensorboard: write TensorBoard logs (default: when tensorboard is installed).
         torch_threads: ``torch.set_num_threads`` for the run (default 1: the networks are tiny
@@ -173,7 +206,7 @@ def train(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     env_kwargs = dict(env_kwargs or {})
-    algo_kwargs = dict(algo_kwargs or {})
+    algo_kwargs = algo_kwargs_for(algo, algo_kwargs)
     if tensorboard is None:
         tensorboard = importlib.util.find_spec("tensorboard") is not None
     config = {
@@ -185,7 +218,7 @@ def train(
         "n_envs": n_envs,
         "timesteps": timesteps,
     }
-    (out / "config.json").write_text(json.dumps(config, indent=2))
+    (out / "config.json").write_text(json.dumps(config, indent=2, default=repr))
     if torch_threads is not None:
         import torch
 

@@ -200,6 +200,12 @@ class LinearTT3000Family:
             },
         )
 
+    @staticmethod
+    def categories(description: dict[str, Any]) -> dict[str, str]:
+        """Breakdown groups of a variation: ``plant`` = resonant / no resonance."""
+        resonant = description.get("resonance_hz") is not None
+        return {"plant": "resonant" if resonant else "no resonance"}
+
     def _random_reference(self, rng: np.random.Generator) -> tuple[np.ndarray, str]:
         t = np.arange(self.p) * self.dt / self.duration
         k = int(rng.integers(1, self.harmonics + 1))

@@ -1,0 +1,143 @@
+"""``ilc-gym evaluate``: a learned schedule against the hand-designed laws on held-out variations.
+
+Loads a model from ``ilc-gym train`` (a ``.zip``, or a training folder: its ``model.zip``, or
+its newest checkpoint after an interrupted run), rebuilds the schedule env from the folder's
+``config.json``, and runs :func:`ilc_gym.rl.evaluation.evaluate`. Writes ``summary.csv``,
+``summary.json``, ``campaigns.csv``, ``schedules.csv``, ``rms.png`` and ``schedule.png`` to
+``--out`` and prints the summary and the breakdown tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+
+from ilc_gym.commands.train import parse_assignments
+
+DEFAULT_VARIATIONS = 24
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "evaluate",
+        help="compare a learned schedule with the hand-designed laws on held-out variations",
+        description=(
+            "Score a trained schedule policy, a random policy and the fixed hand-designed "
+            "laws on the same held-out variations (plants, references and noise training "
+            "never saw); write tables and plots to --out."
+        ),
+    )
+    parser.add_argument(
+        "--model",
+        help="model .zip or training folder (default: none, the baselines only)",
+    )
+    parser.add_argument("--env", help="schedule env id (default: the training run's)")
+    parser.add_argument(
+        "--env-kw",
+        dest="env_kw",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a schedule-env keyword argument (a Python literal); repeatable",
+    )
+    parser.add_argument(
+        "--variations",
+        type=int,
+        default=DEFAULT_VARIATIONS,
+        help=f"held-out variations (default {DEFAULT_VARIATIONS})",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of the held-out set")
+    parser.add_argument("--out", help="output directory (default results/evaluate-<timestamp>/)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run, command_parser=parser)
+
+
+def _newest_checkpoint(folder: Path) -> Path | None:
+    steps = {}
+    for path in (folder / "checkpoints").glob("model_*_steps.zip"):
+        match = re.fullmatch(r"model_(\d+)_steps\.zip", path.name)
+        if match:
+            steps[int(match.group(1))] = path
+    return steps[max(steps)] if steps else None
+
+
+def resolve_model(spec: str) -> tuple[Path, Path | None]:
+    """(model file, training folder holding its config.json or None) of ``--model``."""
+    path = Path(spec)
+    if path.is_dir():
+        model = path / "model.zip"
+        if not model.is_file():
+            model = _newest_checkpoint(path)
+            if model is None:
+                raise FileNotFoundError(f"{spec}: no model.zip and no checkpoints")
+        return model, path
+    if not path.is_file():
+        raise FileNotFoundError(f"{spec}: no such model file or training folder")
+    for folder in (path.parent, path.parent.parent):
+        if (folder / "config.json").is_file():
+            return path, folder
+    return path, None
+
+
+def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from ilc_gym.rl import ScheduleEnv, evaluation, training  # importing registers the ids
+
+    if args.variations < 1:
+        parser.error(f"--variations must be a positive integer, got {args.variations}")
+    try:
+        overrides = parse_assignments(args.env_kw, "--env-kw")
+    except ValueError as exc:
+        parser.error(str(exc))
+    config: dict[str, Any] = {"env_id": "ILCLinearSchedule-v0", "env_kwargs": {}, "algo": "ppo"}
+    model = None
+    if args.model:
+        try:
+            model_path, folder = resolve_model(args.model)
+        except FileNotFoundError as exc:
+            parser.error(str(exc))
+        if folder is not None:
+            config = training.load_config(folder)
+    env_id = args.env or config["env_id"]
+    if env_id not in gym.registry:
+        parser.error(f"unknown env id {env_id!r}")
+    try:
+        env = gym.make(env_id, **{**config["env_kwargs"], **overrides}).unwrapped
+    except (TypeError, ValueError) as exc:
+        parser.error(f"--env-kw: {exc}")
+    if not isinstance(env, ScheduleEnv) or env.family is None:
+        parser.error(f"{env_id} is not a schedule env with a variation family")
+    if args.model:
+        model = training.load_model(model_path, config["algo"])
+        if model.observation_space.shape != env.observation_space.shape:
+            parser.error(
+                f"the model expects observations of shape {model.observation_space.shape}, "
+                f"{env_id} gives {env.observation_space.shape}"
+            )
+    out = Path(args.out or f"results/evaluate-{time.strftime('%Y%m%d-%H%M%S')}")
+    policy = None if model is None else evaluation.sb3_policy(model)
+    try:
+        result = evaluation.evaluate(
+            env,
+            policy,
+            variations=args.variations,
+            seed=args.seed,
+            progress=not args.no_progress,
+        )
+    finally:
+        env.close()
+    result.config.update({"env_id": env_id, "model": None if model is None else str(model_path)})
+    written = result.write(out)
+    print(
+        f"{env_id}: {args.variations} held-out variations, {env.trials} trials each; score = "
+        "mean log10(rms_0/rms_j) over trials 1.. (higher is better)"
+    )
+    print(result.table())
+    print()
+    print(result.breakdown_table())
+    print(f"\nwrote {', '.join(p.name for p in written)} to {out}")
+    return 0

@@ -1,0 +1,138 @@
+"""``ilc-gym train``: learn a gain/cutoff schedule with stable-baselines3 (PPO or SAC).
+
+Runs :func:`ilc_gym.rl.training.train` and writes ``config.json``, ``checkpoints/``,
+``model.zip``, ``monitor.csv``, ``train.json`` and (with tensorboard installed) ``tb/`` to
+``--out``. Ctrl-C stops training and keeps the checkpoints written so far.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import inspect
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+
+DEFAULT_ENV = "ILCLinearSchedule-v0"
+DEFAULT_TIMESTEPS = 50_000
+_RESERVED = {"policy", "env", "seed", "verbose", "tensorboard_log"}
+"""Algorithm arguments ``train`` sets itself (not accepted in --algo-kw)."""
+
+
+def parse_assignments(items: list[str], option: str) -> dict[str, Any]:
+    """``key=value`` items → {key: value}; values are Python literals, else plain strings."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key.isidentifier() or not text.strip():
+            raise ValueError(f"{option} expects key=value, got {item!r}")
+        try:
+            out[key] = ast.literal_eval(text.strip())
+        except (ValueError, SyntaxError):
+            out[key] = text.strip()
+    return out
+
+
+def _add_kw(parser: argparse.ArgumentParser, flag: str, what: str) -> None:
+    parser.add_argument(
+        flag,
+        dest=flag[2:].replace("-", "_"),
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help=f"{what} (a Python literal); repeatable",
+    )
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "train",
+        help="learn a gain/cutoff schedule with stable-baselines3",
+        description=(
+            "Train PPO (default) or SAC on a schedule env (one step = one trial, one episode = "
+            "a campaign); checkpoints and the final model go to --out."
+        ),
+    )
+    parser.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
+    parser.add_argument("--algo", default="ppo", choices=("ppo", "sac"), help="default ppo")
+    parser.add_argument(
+        "--timesteps",
+        type=int,
+        default=DEFAULT_TIMESTEPS,
+        help=f"environment steps = trials (default {DEFAULT_TIMESTEPS})",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed (env copy i: seed + i)")
+    parser.add_argument("--n-envs", type=int, default=1, help="parallel env processes")
+    parser.add_argument(
+        "--checkpoint-every", type=int, default=10_000, help="steps between checkpoints"
+    )
+    parser.add_argument("--out", help="output directory (default results/train-<timestamp>/)")
+    _add_kw(parser, "--env-kw", "schedule-env keyword argument, e.g. trials=50")
+    _add_kw(parser, "--algo-kw", "stable-baselines3 hyperparameter, e.g. n_steps=512")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--no-tensorboard", action="store_true", help="no TensorBoard logs")
+    parser.set_defaults(func=run, command_parser=parser)
+
+
+def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    import ilc_gym  # noqa: F401  (registers the env ids)
+    from ilc_gym.rl import training
+
+    for option, value in (
+        ("--timesteps", args.timesteps),
+        ("--n-envs", args.n_envs),
+        ("--checkpoint-every", args.checkpoint_every),
+    ):
+        if value < 1:
+            parser.error(f"{option} must be a positive integer, got {value}")
+    if args.env not in gym.registry:
+        parser.error(f"unknown env id {args.env!r}")
+    try:
+        env_kwargs = parse_assignments(args.env_kw, "--env-kw")
+        algo_kwargs = parse_assignments(args.algo_kw, "--algo-kw")
+    except ValueError as exc:
+        parser.error(str(exc))
+    accepted = set(inspect.signature(training.ALGORITHMS[args.algo]).parameters) - _RESERVED
+    unknown = sorted(set(algo_kwargs) - accepted)
+    if unknown:
+        parser.error(f"--algo-kw: {args.algo} does not take {', '.join(unknown)}")
+    try:  # fail here, with a clean message, rather than inside a worker process
+        probe = gym.make(args.env, **env_kwargs)
+    except (TypeError, ValueError) as exc:
+        parser.error(f"--env-kw: {exc}")
+    if not isinstance(probe.action_space, gym.spaces.Box):
+        probe.close()
+        parser.error(
+            f"{args.env} has a {type(probe.action_space).__name__} action space; "
+            "PPO/SAC here need a Box"
+        )
+    probe.close()
+    out = Path(args.out or f"results/train-{time.strftime('%Y%m%d-%H%M%S')}")
+    print(
+        f"training {args.algo.upper()} on {args.env} for {args.timesteps} steps "
+        f"({args.n_envs} env(s)), output in {out}"
+    )
+    result = training.train(
+        args.env,
+        out=out,
+        algo=args.algo,
+        timesteps=args.timesteps,
+        seed=args.seed,
+        n_envs=args.n_envs,
+        checkpoint_every=args.checkpoint_every,
+        env_kwargs=env_kwargs,
+        algo_kwargs=algo_kwargs,
+        progress=not args.no_progress,
+        tensorboard=False if args.no_tensorboard else None,
+    )
+    print(f"{result.timesteps} steps in {result.seconds:.1f} s")
+    if result.interrupted:
+        kept = result.last_checkpoint or "none (interrupted before the first checkpoint)"
+        print(f"interrupted; last checkpoint: {kept}")
+        return 130
+    print(f"model: {result.model}")
+    return 0

@@ -1,0 +1,310 @@
+"""The RL baseline: schedule envs, features, scoring, SB3 training/evaluation and the CLI."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import pywt
+import torch
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import ilc_gym
+from ilc_gym.agents import PhaseLeadILC
+from ilc_gym.cli import main
+from ilc_gym.rl import (
+    ScheduleEnv,
+    Variation,
+    band_energy_shares,
+    campaign_score,
+    held_out,
+    perturbed_tt3000,
+)
+from ilc_gym.rl.evaluation import agent_campaign, evaluate, sb3_policy
+from ilc_gym.rl.training import load_config, load_model, train
+
+torch.set_num_threads(1)
+
+SCHEDULE_ENVS = ["ILCLinearSchedule-v0", "ILCScaraSchedule-v0"]
+# the PPO settings of the short run: small rollouts so that a few thousand steps are ~10 updates
+SHORT_PPO = {"n_steps": 256, "batch_size": 64, "learning_rate": 1e-3}
+
+
+def _needs(env_id):
+    if env_id not in gym.registry:
+        pytest.skip(f"{env_id} is not registered on this branch yet")
+
+
+@pytest.fixture(scope="module")
+def linear_env():
+    env = gym.make("ILCLinearSchedule-v0", trials=10).unwrapped
+    yield env
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", SCHEDULE_ENVS)
+def test_schedule_envs_pass_gymnasium_and_sb3_checkers(env_id):
+    _needs(env_id)
+    env = gym.make(env_id, trials=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checkers warn about every contract problem
+        check_env(env.unwrapped, skip_render_check=True)
+        sb3_check_env(env.unwrapped, warn=True)
+    env.close()
+
+
+def test_action_map_ends_midpoint_clipping_and_inverse(linear_env):
+    env = linear_env
+    assert env.cutoff_range_hz == (1.0, 50.0)  # f_N/50 .. f_N at dt = 0.01 s
+    gain, cut = env.schedule(np.array([-1.0, -1.0], np.float32))
+    assert gain[0] == 0.0 and cut[0] == pytest.approx(1.0)
+    gain, cut = env.schedule(np.array([1.0, 1.0], np.float32))
+    assert gain[0] == 2.0 and cut[0] == 50.0  # the Nyquist frequency: no filter
+    gain, cut = env.schedule(np.zeros(2, np.float32))
+    assert gain[0] == 1.0 and cut[0] == pytest.approx(np.sqrt(50.0))  # log scale: geometric mean
+    np.testing.assert_array_equal(env.schedule([5.0, -7.0]), env.schedule([1.0, -1.0]))
+    a = env.action_for(0.7, 13.65)
+    gain, cut = env.schedule(a)
+    assert gain[0] == pytest.approx(0.7, rel=1e-6) and cut[0] == pytest.approx(13.65, rel=1e-6)
+    with pytest.raises(ValueError, match=r"action must have shape \(2,\), got \(3,\)"):
+        env.schedule(np.zeros(3))
+    with pytest.raises(ValueError, match="action must be finite"):
+        env.schedule([np.nan, 0.0])
+
+
+def test_bad_arguments_name_the_parameter():
+    with pytest.raises(ValueError, match="trials must be an integer >= 2, got 1"):
+        ScheduleEnv(trials=1)
+    with pytest.raises(ValueError, match="base_env must be a registered env id"):
+        ScheduleEnv("NoSuchEnv-v0")
+    with pytest.raises(ValueError, match="cutoff_range_hz must stay at or below the Nyquist"):
+        ScheduleEnv(cutoff_range_hz=(1.0, 60.0))
+    with pytest.raises(ValueError, match="level=4 is too deep for p=100"):
+        ScheduleEnv(level=4)
+    with pytest.raises(ValueError, match="law must be one of"):
+        ScheduleEnv(law="pid")
+
+
+def test_band_shares_equal_pywavelets_packet_energies_in_frequency_order():
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(100, 3))
+    for level in (1, 2, 3):
+        tree = pywt.WaveletPacket(x.T.copy(), "db4", mode="periodization", maxlevel=level)
+        energy = np.stack([np.sum(n.data**2, axis=-1) for n in tree.get_level(level, "freq")])
+        np.testing.assert_allclose(band_energy_shares(x, level), energy / energy.sum(axis=0))
+    # a slow and a fast sine put their energy in the lowest and the highest band
+    t = np.arange(256) * 0.01
+    pair = np.column_stack([np.sin(2 * np.pi * 2 * t), np.sin(2 * np.pi * 47 * t)])
+    shares = band_energy_shares(pair, 3)
+    assert np.argmax(shares[:, 0]) == 0 and np.argmax(shares[:, 1]) == 7
+
+
+def test_constant_schedule_is_exactly_the_fixed_phase_lead_law(linear_env):
+    """A constant action gives PhaseLeadILC's campaign bit for bit (same plant, reference and
+    noise stream), and the rewards add up to the campaign score."""
+    env = linear_env
+    variation = held_out(env.family, 2, seed=5)[1]
+    action = env.action_for(1.0, 12.0)
+    _, info = env.reset(options={"variation": variation, "base_seed": 11})
+    rms, rewards = [info["rms"]], []
+    done = False
+    while not done:
+        _, reward, terminated, truncated, step = env.step(action)
+        rms.append(step["rms"])
+        rewards.append(reward)
+        done = terminated or truncated
+    assert truncated and not terminated and len(rms) == env.trials
+    gain, cutoff = env.schedule(action)  # ≈ (1, 12 Hz) up to the float32 action
+    agent = PhaseLeadILC(float(gain[0]), 5, float(cutoff[0]))
+    fixed = agent_campaign(env, agent, variation, 11, 0, "fixed")
+    np.testing.assert_array_equal(rms, fixed.rms)
+    assert sum(rewards) == pytest.approx(step["score"], abs=1e-12)
+    assert step["score"] == pytest.approx(campaign_score(np.array(rms), env.trials))
+    assert step["score"] == pytest.approx(np.mean(np.log10(rms[0] / np.array(rms[1:]))))
+
+
+def test_divergence_terminates_and_the_return_holds_the_last_level():
+    env = ScheduleEnv(trials=30)
+    stiff = Variation({"plant": perturbed_tt3000(dc_gain_factor=1.6)}, {"reference": "cosine"})
+    obs, info = env.reset(options={"variation": stiff, "base_seed": 0})
+    rms, rewards = [info["rms"]], []
+    terminated = truncated = False
+    while not (terminated or truncated):  # γ = 2 on a plant of DC gain 1.52: 1 − γG < −1
+        obs, reward, terminated, truncated, step = env.step(env.action_for(2.0, 50.0))
+        rms.append(step["rms"])
+        rewards.append(reward)
+    assert terminated and not truncated and step["diverged"]
+    assert len(rms) < env.trials and rms[-1] > 10 * rms[0]
+    score = campaign_score(np.array(rms), env.trials)
+    assert score < 0 and sum(rewards) == pytest.approx(score) == pytest.approx(step["score"])
+    assert obs.dtype == np.float32 and np.all(np.abs(obs) <= 10)
+    with pytest.raises(gym.error.ResetNeeded):
+        env.step(env.action_for(1.0, 10.0))
+    env.close()
+
+
+def test_episodes_are_randomized_by_the_seed_and_held_out_references_are_unseen(linear_env):
+    env = linear_env
+    first = env.reset(seed=7)
+    again = env.reset(seed=7)
+    other = env.reset(seed=8)
+    np.testing.assert_array_equal(first[0], again[0])
+    assert first[1]["variation"] == again[1]["variation"] != other[1]["variation"]
+    rng = np.random.default_rng(0)
+    train_refs = {env.family.sample(rng, "train").description["reference"] for _ in range(30)}
+    assert all(ref.startswith("raised-cosines") for ref in train_refs)
+    tests = held_out(env.family, 6, seed=0)
+    assert [v.description["reference"] for v in tests] == 2 * [
+        "cosine",
+        "multi-frequency",
+        "harmonic",
+    ]
+    again = held_out(env.family, 6, seed=0)
+    assert [v.description for v in tests] == [v.description for v in again]
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    """A seeded PPO run of 3072 steps on ILCLinearSchedule-v0 (20-trial campaigns)."""
+    out = tmp_path_factory.mktemp("ppo")
+    result = train(
+        "ILCLinearSchedule-v0",
+        out=out,
+        timesteps=3072,
+        seed=0,
+        checkpoint_every=1024,
+        env_kwargs={"trials": 20},
+        algo_kwargs=SHORT_PPO,
+        progress=False,
+        tensorboard=False,
+    )
+    return result, out
+
+
+def test_short_ppo_run_beats_the_random_policy_on_held_out_variations(short_run):
+    """Mean paired score difference on 12 held-out variations > 0.1 decade.
+
+    Measured on this machine: 0.25–0.29 (seeds 0 and 1, two PPO settings) with a paired
+    standard error of 0.07; 0.1 decade (26 % lower RMS over the campaign) leaves ~2 standard
+    errors of room for numerical differences between machines."""
+    result, _ = short_run
+    assert not result.interrupted and result.timesteps >= 3072
+    model = load_model(result.model)
+    env = gym.make("ILCLinearSchedule-v0", trials=20).unwrapped
+    ev = evaluate(env, sb3_policy(model), variations=12, seed=1, baselines={})
+    learned = np.array([c.score for c in ev.of("learned")])
+    random = np.array([c.score for c in ev.of("random")])
+    assert np.mean(learned - random) > 0.1
+    env.close()
+
+
+def test_saved_model_round_trips_and_the_config_rebuilds_the_env(short_run):
+    result, out = short_run
+    config = load_config(out)
+    assert config["env_id"] == "ILCLinearSchedule-v0" and config["env_kwargs"] == {"trials": 20}
+    assert config["algo_kwargs"]["n_steps"] == 256
+    assert sorted(p.name for p in (out / "checkpoints").iterdir()) == [
+        "model_1024_steps.zip",
+        "model_2048_steps.zip",
+        "model_3072_steps.zip",
+    ]
+    first = load_model(result.model)
+    env = gym.make(config["env_id"], **config["env_kwargs"])
+    obs = np.stack([env.reset(seed=s)[0] for s in range(5)])
+    again_path = out / "again.zip"
+    first.save(again_path)
+    second = load_model(again_path, "ppo")
+    np.testing.assert_array_equal(
+        first.predict(obs, deterministic=True)[0], second.predict(obs, deterministic=True)[0]
+    )
+    with torch.no_grad():
+        for a, b in zip(first.policy.parameters(), second.policy.parameters(), strict=True):
+            assert torch.equal(a, b)
+    env.close()
+
+
+def test_evaluate_command_writes_tables_and_plots(short_run, tmp_path, capsys):
+    _, out = short_run
+    argv = f"evaluate --model {out} --variations 3 --out {tmp_path} --no-progress".split()
+    code = main(argv)
+    assert code == 0
+    printed = capsys.readouterr().out
+    for method in ("learned", "random", "phase-lead", "wavelet-tuning"):
+        assert method in printed
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {
+        "summary.csv",
+        "summary.json",
+        "campaigns.csv",
+        "schedules.csv",
+        "rms.png",
+        "schedule.png",
+    } <= names
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert [row["method"] for row in summary["summary"]][:2] == ["learned", "random"]
+    assert summary["config"]["design_bandwidth_hz"] == pytest.approx(13.65, abs=0.01)
+    assert len(summary["campaigns"]) == 3 * len(summary["summary"])
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["train", "--env", "Nope-v0"], "unknown env id 'Nope-v0'"),
+        (["train", "--timesteps", "0"], "--timesteps must be a positive integer, got 0"),
+        (["train", "--env-kw", "trials"], "--env-kw expects key=value, got 'trials'"),
+        (["train", "--env-kw", "trials=1"], "trials must be an integer >= 2, got 1"),
+        (["train", "--algo-kw", "nsteps=5"], "--algo-kw: ppo does not take nsteps"),
+        (["train", "--algo", "dqn"], "invalid choice: 'dqn'"),
+        (["evaluate", "--model", "/no/such/model.zip"], "no such model file"),
+        (["evaluate", "--variations", "0"], "--variations must be a positive integer"),
+    ],
+)
+def test_bad_cli_arguments_exit_2_with_a_message(argv, message, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+TRAIN_FOREVER = (
+    "--timesteps 1000000 --n-envs 2 --checkpoint-every 200 --algo-kw n_steps=64 "
+    "--no-progress --no-tensorboard"
+).split()
+
+
+def test_ctrl_c_keeps_the_last_checkpoint(tmp_path):
+    """SIGINT to a 2-process training run: exit code 130, checkpoints kept and loadable,
+    train.json records the interruption, no final model."""
+    out = tmp_path / "run"
+    env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONPATH": str(Path(ilc_gym.__file__).parents[1])}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ilc_gym.cli", "train", "--out", str(out), *TRAIN_FOREVER],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 90
+    while not list((out / "checkpoints").glob("model_*_steps.zip")):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "no checkpoint within 90 s"
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert "interrupted; last checkpoint:" in stdout
+    summary = json.loads((out / "train.json").read_text())
+    assert summary["interrupted"] and summary["model"] is None
+    assert not (out / "model.zip").exists()
+    kept = Path(summary["last_checkpoint"])
+    assert kept.is_file() and not list((out / "checkpoints").glob(".*tmp*"))
+    model = load_model(kept)
+    assert model.observation_space.shape == (13,)

@@ -117,6 +117,15 @@ def make_vec_env(
     return VecMonitor(venv, filename=None if monitor_file is None else str(monitor_file))
 
 
+def _abandon_pending_steps(venv: VecEnv) -> None:
+    """After a Ctrl-C inside ``step_wait`` some workers' results may already have been read:
+    ``SubprocVecEnv.close`` would then wait forever for them. Their trials are discarded
+    anyway, so the close must not wait for any (the workers exit on the "close" message)."""
+    base = venv.unwrapped
+    if isinstance(base, SubprocVecEnv):
+        base.waiting = False
+
+
 def _atomic_save(model: BaseAlgorithm, path: Path) -> Path:
     """``model.save`` to a temporary file renamed to ``path``: never a truncated file."""
     tmp = path.with_name(f".{path.stem}.tmp.zip")
@@ -243,6 +252,7 @@ def train(
         final = _atomic_save(model, out / "model.zip")
     except KeyboardInterrupt:
         interrupted = True
+        _abandon_pending_steps(venv)
     finally:
         callback.close()
         venv.close()

@@ -1,1 +1,14 @@
 """Policy-free ILC agents: ``reset(reference, dt) -> command``, ``update(error) -> command``."""
+
+from ilc_gym.agents.gradient import GradientILC, gradient_update
+from ilc_gym.agents.norm_optimal import NormOptimalILC, norm_optimal_update
+from ilc_gym.agents.ql_filter import QLFilterILC, ql_filter_update
+
+__all__ = [
+    "GradientILC",
+    "NormOptimalILC",
+    "QLFilterILC",
+    "gradient_update",
+    "norm_optimal_update",
+    "ql_filter_update",
+]

@@ -1,0 +1,220 @@
+"""What the model-based standard laws share: a learned signal a added at the injection point.
+
+The command of trial k is ``reference + a_k`` (``injection="reference"``: a corrects the
+reference given to the closed loop) or ``a_k`` (``injection="input"``: a is the feedforward at
+the plant input). Learning starts from a₀ = 0. Either way the trial's error is
+
+    e_k = e_free − G·a_k,
+
+with G the model of the path the command takes (reference-to-output, or input-to-output) and
+e_free the error with a = 0, so every law only needs G and the per-channel bookkeeping here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Sequence
+from typing import Any
+
+import numpy as np
+from scipy import signal
+
+from ilc_gym import plants
+from ilc_gym.dsp import NoncausalFilter, as_filter
+
+__all__ = [
+    "FeedforwardILC",
+    "channel_count",
+    "channel_filter",
+    "channel_model",
+    "check_channels",
+    "check_filter_spec",
+    "check_model_spec",
+    "groups",
+    "per_channel",
+    "per_channel_value",
+    "stack_response",
+]
+
+_INJECTIONS = ("reference", "input")
+
+
+def per_channel(spec: Any, n: int, name: str) -> list[Any]:
+    """``spec`` per channel: a list gives one item per channel, anything else is shared."""
+    if isinstance(spec, list):
+        if len(spec) != n:
+            raise ValueError(f"{name} has {len(spec)} entries for {n} channels")
+        return list(spec)
+    return [spec] * n
+
+
+def per_channel_value(value: Any, n: int | None, name: str, *, allow_zero: bool) -> np.ndarray:
+    """A finite, positive (or non-negative) scalar or one value per channel, as an array.
+
+    With ``n=None`` (not known yet) any 1-D length is accepted.
+    """
+    arr = np.asarray(value, dtype=float) if not isinstance(value, bool) else np.asarray(np.nan)
+    if arr.ndim > 1 or (arr.ndim == 1 and n is not None and arr.size != n) or arr.size == 0:
+        want = "a scalar" if n is None else f"a scalar or {n} values"
+        raise ValueError(f"{name} must be {want}, got {value!r}")
+    ok = np.isfinite(arr) & ((arr >= 0) if allow_zero else (arr > 0))
+    if not np.all(ok):
+        rule = "non-negative" if allow_zero else "positive"
+        raise ValueError(f"{name} must be {rule} and finite, got {value!r}")
+    return arr if n is None else np.broadcast_to(arr, (n,)).copy()
+
+
+def channel_count(**specs: Any) -> int | None:
+    """The channel count the per-channel specs (lists, 1-D arrays) imply; None if all are shared.
+
+    Raises ``ValueError`` when two specs disagree.
+    """
+    counts = {
+        name: len(spec) if isinstance(spec, list) else int(np.size(spec))
+        for name, spec in specs.items()
+        if isinstance(spec, list) or (isinstance(spec, np.ndarray) and spec.ndim == 1)
+    }
+    if len(set(counts.values())) > 1:
+        detail = ", ".join(f"{name} has {count}" for name, count in counts.items())
+        raise ValueError(f"per-channel parameters disagree on the channel count: {detail}")
+    return next(iter(counts.values()), None)
+
+
+def check_channels(expected: int | None, n: int) -> None:
+    """Raise when the per-channel parameters were given for a different channel count."""
+    if expected is not None and expected != n:
+        raise ValueError(
+            f"the law has parameters for {expected} channels but the reference has {n}"
+        )
+
+
+def _is_continuous_model(spec: Any) -> bool:
+    """A continuous scipy or python-control model (discretized at the trial's dt)."""
+    if isinstance(spec, signal.lti):
+        return True
+    return type(spec).__module__.split(".")[0] == "control" and not plants.is_discrete(spec)
+
+
+def check_filter_spec(spec: Any, name: str, *, causal: bool = False) -> None:
+    """Validate a filter spec at construction (discrete ones fully, continuous ones by type)."""
+    try:
+        if _is_continuous_model(spec):
+            plants.as_scipy(spec)
+        elif causal and not as_filter(spec).is_causal:
+            raise ValueError("must be causal (it is applied forwards and backwards in time)")
+        else:
+            as_filter(spec)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: {exc}") from None
+
+
+def channel_filter(spec: Any, dt: float, name: str) -> NoncausalFilter:
+    """A filter spec as a :class:`NoncausalFilter` at the trial's period ``dt``.
+
+    Continuous scipy / python-control models are discretized by zero-order hold at ``dt``
+    (``plants.to_discrete``); discrete ones must have period ``dt`` (or none).
+    """
+    try:
+        filt = as_filter(plants.to_discrete(spec, dt) if _is_continuous_model(spec) else spec)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: {exc}") from None
+    if filt.dt is not None and not np.isclose(filt.dt, dt, rtol=1e-9, atol=0.0):
+        raise ValueError(f"{name} has dt={filt.dt} s but the trial has dt={dt} s")
+    return filt
+
+
+def _lti(model: Any) -> Any:
+    """A model spec as an LTI object: a plant name (``plants.named_plant``) or the model."""
+    return plants.named_plant(model)[0] if isinstance(model, str) else model
+
+
+def check_model_spec(model: Any, name: str = "model") -> None:
+    """Validate an LTI model spec (or a list of them, one per channel) at construction."""
+    for i, item in enumerate(model if isinstance(model, list) else [model]):
+        try:
+            plants.as_scipy(_lti(item))
+        except (TypeError, ValueError) as exc:
+            label = f"{name}[{i}]" if isinstance(model, list) else name
+            raise ValueError(f"{label}: {exc}") from None
+
+
+def channel_model(model: Any, dt: float, name: str = "model") -> plants.DiscreteModel:
+    """A plant name or an LTI model as a ``plants.DiscreteModel`` at ``dt``."""
+    try:
+        return plants.to_discrete(_lti(model), dt)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: {exc}") from None
+
+
+def groups(keys: Sequence[Hashable]) -> list[tuple[int, np.ndarray]]:
+    """Channels with equal keys, as (first channel, channel indices), in channel order."""
+    found: dict[Hashable, list[int]] = {}
+    for i, key in enumerate(keys):
+        found.setdefault(key, []).append(i)
+    return [(cols[0], np.array(cols)) for cols in found.values()]
+
+
+class FeedforwardILC:
+    """Base of the standard laws: a₀ = 0, command = reference + a (or a), shape checks.
+
+    Subclasses implement ``_prepare(p, n, dt)`` (discretize models, precompute operators) and
+    ``_next(a, e) -> a_next``.
+    """
+
+    def __init__(self, injection: str = "reference") -> None:
+        if injection not in _INJECTIONS:
+            raise ValueError(f"injection must be one of {_INJECTIONS}, got {injection!r}")
+        self.injection = injection
+        self._reference: np.ndarray | None = None
+        self._a: np.ndarray | None = None
+
+    @property
+    def learned(self) -> np.ndarray:
+        """The learned signal a_k (p, n) of the next command (a copy)."""
+        if self._a is None:
+            raise RuntimeError(f"{type(self).__name__}: call reset(reference, dt) first")
+        return self._a.copy()
+
+    def reset(self, reference: np.ndarray, dt: float) -> np.ndarray:
+        """Start learning on ``reference`` (p, n) sampled at ``dt`` (s); returns the first command.
+
+        The first command is the reference (``injection="reference"``) or zeros (``"input"``).
+        """
+        r = np.asarray(reference, dtype=float)
+        if r.ndim != 2 or r.shape[0] < 2 or r.shape[1] < 1:
+            raise ValueError(f"reference must have shape (p, n) with p ≥ 2, got {r.shape}")
+        if not np.all(np.isfinite(r)):
+            raise ValueError("reference must be finite")
+        if isinstance(dt, bool) or not np.isscalar(dt) or not np.isfinite(dt) or dt <= 0:
+            raise ValueError(f"dt must be a positive finite number of seconds, got {dt!r}")
+        self._prepare(r.shape[0], r.shape[1], float(dt))
+        self._reference = r.copy()
+        self._a = np.zeros_like(r)
+        return self._command()
+
+    def update(self, error: np.ndarray) -> np.ndarray:
+        """The next trial's command from this trial's ``error`` (p, n) = reference − output."""
+        if self._a is None or self._reference is None:
+            raise RuntimeError(f"{type(self).__name__}: call reset(reference, dt) before update")
+        e = np.asarray(error, dtype=float)
+        if e.shape != self._a.shape:
+            raise ValueError(f"error must have shape {self._a.shape}, got {e.shape}")
+        if not np.all(np.isfinite(e)):
+            raise ValueError("error must be finite (no NaN or inf)")
+        self._a = self._next(self._a, e)
+        return self._command()
+
+    def _command(self) -> np.ndarray:
+        assert self._a is not None and self._reference is not None
+        return self._reference + self._a if self.injection == "reference" else self._a.copy()
+
+    def _prepare(self, p: int, n: int, dt: float) -> None:
+        raise NotImplementedError
+
+    def _next(self, a: np.ndarray, e: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+
+def stack_response(responses: list[np.ndarray], shared: bool) -> np.ndarray:
+    """Per-channel frequency responses as (F,) when all channels share one law, else (F, n)."""
+    return responses[0] if shared else np.stack(responses, axis=-1)
+

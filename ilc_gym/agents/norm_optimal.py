@@ -1,0 +1,281 @@
+"""Norm-optimal (optimization-based) ILC, lifted and Riccati (long-trial) realizations.
+
+Amann, Owens & Rogers, "Iterative learning control for discrete-time systems with exponential
+rate of convergence", IEE Proc. Control Theory Appl. 143(2), 1996, in the form of Norrlöf's
+thesis ("Iterative learning control: analysis, design, and experiments", Linköping 2000): with
+the lifted model Ĝ (p × p lower-triangular Toeplitz Markov matrix, ``plants.markov_matrix``)
+and the predicted error e_{k+1} = e_k − Ĝ·(a_{k+1} − a_k), choose
+
+    a_{k+1} = argmin ‖e_{k+1}‖² + ρ‖a_{k+1}‖² + λ‖a_{k+1} − a_k‖²,
+
+that is (ĜᵀĜ + (ρ + λ)I)·a_{k+1} = λ·a_k + Ĝᵀ·(e_k + Ĝ·a_k), or in Q/L form
+a_{k+1} = Q·(a_k + L·e_k) with Q = (ĜᵀĜ + (ρ+λ)I)⁻¹(ĜᵀĜ + λI), L = (ĜᵀĜ + λI)⁻¹Ĝᵀ.
+ρ penalizes the size of the learned signal (robustness, a non-zero final error), λ the step
+between trials (the learning rate). ρ + λ > 0 is needed (Ĝ is singular when the model has a
+delay).
+
+Both methods solve the same problem: min_a ‖w − Ĝa‖² + μ‖a − c‖² with w = e_k + Ĝ·a_k,
+μ = ρ + λ and c = λ/μ·a_k.
+
+- ``method="lifted"``: a Cholesky factor of ĜᵀĜ + μI, computed at ``reset`` (O(p³) time,
+  2p² floats of memory), two triangular solves per update (O(p²)).
+- ``method="riccati"``: the same minimization as a finite-horizon linear-quadratic tracking
+  problem on a state-space realization (A, B, C, D) of Ĝ from zero initial state: the
+  Riccati recursion (P_t, gains K_t) runs backwards once at ``reset``; each update is one
+  backward costate recursion and one forward simulation, O(p·n_x²) time and memory, no p × p
+  matrix. When P_t has converged (to 1e-14 relative) the remaining earlier gains are the
+  stationary ones.
+
+Long-trial (stationary) frequency-domain equivalent, away from the trial's ends:
+L(e^{jω}) = conj Ĝ/(|Ĝ|² + λ) and Q(e^{jω}) = (|Ĝ|² + λ)/(|Ĝ|² + λ + ρ), real and in (0, 1].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from scipy import signal
+from scipy.linalg import cho_factor, cho_solve
+
+from ilc_gym import plants
+from ilc_gym.agents._feedforward import (
+    FeedforwardILC,
+    channel_count,
+    channel_model,
+    check_channels,
+    check_model_spec,
+    groups,
+    per_channel,
+    per_channel_value,
+    stack_response,
+)
+from ilc_gym.dsp import as_filter
+
+__all__ = ["NormOptimalILC", "norm_optimal_update"]
+
+_METHODS = ("lifted", "riccati")
+_RICCATI_CONVERGED = 1e-14
+
+Solver = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def norm_optimal_update(
+    a: np.ndarray,
+    e: np.ndarray,
+    model: plants.DiscreteModel,
+    solve: Solver,
+    rho: float,
+    lam: float,
+) -> np.ndarray:
+    """a_{k+1} = argmin ‖e_k − Ĝ(a − a_k)‖² + ρ‖a‖² + λ‖a − a_k‖². Shapes (p, m).
+
+    ``solve(w, c)`` returns argmin_a ‖w − Ĝa‖² + (ρ+λ)‖a − c‖² (a lifted or Riccati solver).
+    """
+    return solve(e + model.simulate(a), lam / (rho + lam) * a)
+
+
+class LiftedSolver:
+    """argmin_a ‖w − Ĝa‖² + μ‖a − c‖² by a Cholesky factor of ĜᵀĜ + μI (dense, p × p)."""
+
+    def __init__(self, model: plants.DiscreteModel, p: int, mu: float) -> None:
+        self._g = plants.markov_matrix(model, p)
+        normal = self._g.T @ self._g
+        normal[np.diag_indices(p)] += mu
+        self._factor = cho_factor(normal, overwrite_a=True, check_finite=False)
+        self._mu = mu
+
+    def __call__(self, w: np.ndarray, c: np.ndarray) -> np.ndarray:
+        return cho_solve(self._factor, self._g.T @ w + self._mu * c, check_finite=False)
+
+
+def realization(b: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Controllable canonical (A, B, C, D) of the lfilter coefficients (b, a), a[0] = 1.
+
+    Zero initial state reproduces ``lfilter(b, a, u)`` exactly; at least one state.
+    """
+    n = max(a.size, b.size, 2)
+    b = np.concatenate([b, np.zeros(n - b.size)]) / a[0]
+    a = np.concatenate([a, np.zeros(n - a.size)]) / a[0]
+    order = n - 1
+    big_a = np.zeros((order, order))
+    big_a[0] = -a[1:]
+    big_a[1:, :-1] = np.eye(order - 1)
+    big_b = np.zeros(order)
+    big_b[0] = 1.0
+    return big_a, big_b, b[1:] - b[0] * a[1:], float(b[0])
+
+
+class RiccatiSolver:
+    """argmin_a ‖w − Ĝa‖² + μ‖a − c‖² as finite-horizon LQ tracking (no p × p matrix).
+
+    With x_{t+1} = A x_t + B a_t, ŷ_t = C x_t + D a_t, x_0 = 0 and cost
+    Σ_t (w_t − ŷ_t)² + μ(a_t − c_t)², the cost-to-go is xᵀP_t x − 2s_tᵀx + const with
+
+        R_t = D² + μ + BᵀP_{t+1}B,   K_t = (DC + BᵀP_{t+1}A)/R_t,
+        P_t = CᵀC + AᵀP_{t+1}A − R_t·K_tᵀK_t,                   P_p = 0,
+        s_t = (A − BK_t)ᵀ s_{t+1} + (C − DK_t)ᵀ w_t − μK_tᵀ c_t,  s_p = 0,
+        a_t = −K_t x_t + (D w_t + μ c_t + Bᵀ s_{t+1})/R_t.
+
+    Once P_t has converged (backwards from the end), samples 0 … t_s share the stationary gain
+    K and Φ = A − BK: there the costate and state recursions are linear time-invariant and run
+    as ``scipy.signal.lfilter`` calls (the costate backwards in time), with the state handed
+    over between the stationary and the time-varying part exactly. Only the last p − t_s − 1
+    samples (the Riccati transient) loop in Python.
+    """
+
+    def __init__(self, model: plants.DiscreteModel, p: int, mu: float) -> None:
+        big_a, big_b, big_c, d = realization(model.b, model.a)
+        order = big_a.shape[0]
+        gains = np.empty((p, order))
+        weights = np.empty(p)
+        cost = np.zeros((order, order))
+        split = 0  # samples 0..split use the stationary gains
+        for t in range(p - 1, -1, -1):
+            pb = cost @ big_b
+            weights[t] = d * d + mu + big_b @ pb
+            gains[t] = (d * big_c + big_a.T @ pb) / weights[t]
+            updated = (
+                np.outer(big_c, big_c)
+                + big_a.T @ cost @ big_a
+                - weights[t] * np.outer(gains[t], gains[t])
+            )
+            settled = np.max(np.abs(updated - cost)) <= _RICCATI_CONVERGED * np.max(np.abs(updated))
+            cost = updated
+            if settled:  # P_t = P_{t+1}: every earlier step repeats this one
+                gains[:t] = gains[t]
+                weights[:t] = weights[t]
+                split = t
+                break
+        self._b, self._d, self._mu, self._split = big_b, d, mu, split
+        self._gains, self._weights = gains, weights
+        self._closed = big_a[None] - big_b[None, :, None] * gains[:, None, :]
+        self._closed_t = np.ascontiguousarray(np.transpose(self._closed, (0, 2, 1)))
+        self._out = big_c[None] - d * gains
+        # the stationary part: Φ, and the LTI filters of its costate and state recursions
+        gain = gains[split]
+        phi = self._closed[split]
+        none = np.zeros((1, 1))
+        self._costate_w = signal.ss2tf(phi.T, self._out[split][:, None], big_b[None], none)
+        self._costate_c = signal.ss2tf(phi.T, -mu * gain[:, None], big_b[None], none)
+        self._input = signal.ss2tf(phi, big_b[:, None], -gain[None], np.ones((1, 1)))
+        num, den = signal.ss2tf(phi, big_b[:, None], np.eye(order), np.zeros((order, 1)))
+        impulse = np.zeros(split + 2)
+        impulse[0] = 1.0
+        # powers[τ] = Φ^τ·B, τ = 0..split (the impulse response of (zI − Φ)⁻¹B, one step late)
+        self._powers = np.stack([signal.lfilter(row, den, impulse)[1:] for row in num], axis=1)
+
+    def __call__(self, w: np.ndarray, c: np.ndarray) -> np.ndarray:
+        p, m = w.shape
+        k, mu, gains, big_b = self._split, self._mu, self._gains, self._b
+        # costate backwards: beta_t = Bᵀ s_{t+1}; first the time-varying end t = p−1 … k+1
+        beta = np.empty((p, m))
+        s = np.zeros((big_b.size, m))
+        for t in range(p - 1, k, -1):
+            beta[t] = big_b @ s
+            s = self._closed_t[t] @ s + self._out[t][:, None] * w[t] - mu * gains[t][:, None] * c[t]
+        # then the stationary part in reversed time τ = k − t, from s_{k+1}
+        num_w, den = self._costate_w
+        num_c, _ = self._costate_c
+        beta[k::-1] = (
+            signal.lfilter(num_w[0], den, w[k::-1], axis=0)
+            + signal.lfilter(num_c[0], den, c[k::-1], axis=0)
+            + self._powers @ s
+        )
+        feedforward = (self._d * w + mu * c + beta) / self._weights[:, None]
+        # state forwards: the stationary part t = 0 … k, then the time-varying end
+        num_a, den_a = self._input
+        a = np.empty((p, m))
+        a[: k + 1] = signal.lfilter(num_a[0], den_a, feedforward[: k + 1], axis=0)
+        x = self._powers[::-1].T @ feedforward[: k + 1]  # x_{k+1} = Σ_j Φ^{k−j} B v_j
+        for t in range(k + 1, p):
+            a[t] = feedforward[t] - gains[t] @ x
+            x = self._closed[t] @ x + big_b[:, None] * feedforward[t]
+        return a
+
+
+class NormOptimalILC(FeedforwardILC):
+    """Norm-optimal ILC: a_{k+1} = argmin ‖e_{k+1}‖² + ρ‖a_{k+1}‖² + λ‖a_{k+1} − a_k‖².
+
+    Args:
+        model: Ĝ, the model of the path the command takes (reference-to-output for
+            ``injection="reference"``, input-to-output for ``"input"``): a scipy or
+            python-control LTI model, continuous ones discretized by zero-order hold at the
+            trial's dt; a list gives one model per channel.
+        rho: ρ ≥ 0, weight on ‖a‖² (same units as the error², per unit a²); scalar or per channel.
+        lam: λ ≥ 0, weight on the step ‖a_{k+1} − a_k‖²; scalar or per channel. ρ + λ > 0.
+        method: ``"lifted"`` (dense p × p, sensible up to p ≈ 5,000) or ``"riccati"`` (O(p),
+            any p); both compute the same update to numerical precision.
+        injection: ``"reference"`` (command = reference + a) or ``"input"`` (command = a).
+    """
+
+    def __init__(
+        self,
+        model: Any,
+        rho: float,
+        lam: float,
+        method: str = "lifted",
+        injection: str = "reference",
+    ) -> None:
+        super().__init__(injection)
+        check_model_spec(model)
+        if method not in _METHODS:
+            raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
+        self.rho = per_channel_value(rho, None, "rho", allow_zero=True)
+        self.lam = per_channel_value(lam, None, "lam", allow_zero=True)
+        self._channels = channel_count(model=model, rho=self.rho, lam=self.lam)
+        if np.any(np.add(*np.broadcast_arrays(self.rho, self.lam)) <= 0):
+            raise ValueError(f"rho + lam must be positive, got rho={rho!r}, lam={lam!r}")
+        self.model, self.method = model, method
+        self._groups: list[tuple[plants.DiscreteModel, Solver, float, float, np.ndarray]] = []
+        self._prepared: tuple[int, int, float] | None = None
+
+    def _prepare(self, p: int, n: int, dt: float) -> None:
+        check_channels(self._channels, n)
+        if self._prepared == (p, n, dt):
+            return
+        models = [channel_model(m, dt) for m in per_channel(self.model, n, "model")]
+        rho, lam = np.broadcast_to(self.rho, (n,)), np.broadcast_to(self.lam, (n,))
+        keys = [
+            (i if isinstance(self.model, list) else 0, float(rho[i]), float(lam[i]))
+            for i in range(n)
+        ]
+        solver = LiftedSolver if self.method == "lifted" else RiccatiSolver
+        self._groups = [
+            (models[i], solver(models[i], p, float(rho[i] + lam[i])), float(rho[i]),
+             float(lam[i]), cols)
+            for i, cols in groups(keys)
+        ]
+        self._prepared = (p, n, dt)
+
+    def _next(self, a: np.ndarray, e: np.ndarray) -> np.ndarray:
+        a_next = np.empty_like(a)
+        for model, solve, rho, lam, cols in self._groups:
+            a_next[:, cols] = norm_optimal_update(a[:, cols], e[:, cols], model, solve, rho, lam)
+        return a_next
+
+    def _stationary(
+        self, f_hz: np.ndarray, dt: float
+    ) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
+        n = self._channels or 1
+        models = [channel_model(m, dt) for m in per_channel(self.model, n, "model")]
+        g = [as_filter(m).frequency_response(f_hz, dt) for m in models]
+        return g, np.broadcast_to(self.rho, (n,)), np.broadcast_to(self.lam, (n,))
+
+    def frequency_response(self, f_hz: np.ndarray, dt: float) -> np.ndarray:
+        """Long-trial L(e^{jω}) = conj Ĝ/(|Ĝ|² + λ): (F,), or (F, n) per channel.
+
+        Infinite where Ĝ(e^{jω}) = 0 and λ = 0 (Q is 0 there).
+        """
+        g, _, lam = self._stationary(f_hz, dt)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            responses = [np.conj(gi) / (np.abs(gi) ** 2 + lam[i]) for i, gi in enumerate(g)]
+        return stack_response(responses, self._channels is None)
+
+    def q_response(self, f_hz: np.ndarray, dt: float) -> np.ndarray:
+        """Long-trial Q(e^{jω}) = (|Ĝ|² + λ)/(|Ĝ|² + λ + ρ), real in (0, 1]: (F,) or (F, n)."""
+        g, rho, lam = self._stationary(f_hz, dt)
+        power = [np.abs(gi) ** 2 for gi in g]
+        responses = [(pw + lam[i]) / (pw + lam[i] + rho[i]) for i, pw in enumerate(power)]
+        return stack_response(responses, self._channels is None)

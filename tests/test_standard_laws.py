@@ -1,0 +1,237 @@
+"""The field's standard laws: Q/L-filter, norm-optimal (lifted and Riccati) and gradient ILC."""
+
+from __future__ import annotations
+
+import re
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from scipy import signal
+
+import ilc_gym  # noqa: F401  (registers ILCLinear-v0)
+from ilc_gym import dsp, plants, run_campaign
+from ilc_gym.agents import GradientILC, NormOptimalILC, QLFilterILC
+
+DT = plants.TT3000_DT
+MODEL = plants.tt3000()
+# The env's plant is the model with 50 % multiplicative uncertainty, G = Ĝ·U with
+# U(z) = 1 + 0.5 z⁻¹: |U − 1| = 0.5 at every frequency and Re U ≥ 0.5 (strictly positive real).
+# Ĝ(z) = 0.02277 z/(z² − 1.659 z + 0.683), so G(z) = 0.02277 (z + 0.5)/(z² − 1.659 z + 0.683).
+MISMATCHED = signal.dlti([0.02277, 0.5 * 0.02277], [1.0, -1.659, 0.683], dt=DT)
+FREQS = np.linspace(0.0, 0.5 / DT, 2001)
+PEAK_GAIN = float(np.max(np.abs(plants.frequency_response(MODEL, FREQS))))
+
+
+def closed_loop(dt: float = DT) -> tuple[signal.dlti, signal.dlti]:
+    """T = PC/(1+PC) and P/(1+PC) of a motor P(s) = 20/(s(0.05 s + 1)) under discrete PD C."""
+    plant = plants.to_discrete(signal.lti([20.0], [0.05, 1.0, 0.0]), dt)
+    kp, kd = 2.0, 0.1
+    bc, ac = np.array([kp + kd / dt, -kd / dt]), np.array([1.0, 0.0])
+    den = np.polyadd(np.convolve(plant.a, ac), np.convolve(plant.b, bc))
+    # equal-length z⁻¹ arrays are z-polynomials of equal degree; drop the numerators' leading zeros
+    reference = signal.dlti(np.trim_zeros(np.convolve(plant.b, bc), "f"), den, dt=dt)
+    feedforward = signal.dlti(np.trim_zeros(np.convolve(plant.b, ac), "f"), den, dt=dt)
+    return reference, feedforward
+
+
+def laws(model, injection="reference"):
+    """One instance of each law, tuned for guaranteed monotone decrease under the mismatch U.
+
+    - Q/L: Q = 1, L = Ĝ⁻¹: e_{k+1} = (I − U)·e_k after the delay sample, ‖I − U‖ = 0.5.
+    - gradient: β < 2·min Re U/(max|U|²·‖Ĝ‖²) = 0.444/‖Ĝ‖² (see agents.gradient); β = 0.4/max|Ĝ|².
+    - norm-optimal, ρ = 0: per frequency 1 − U·|Ĝ|²/(|Ĝ|² + λ), inside the unit circle because
+      2 Re U/|U|² ≥ 4/3 > 1 (checked here on the lifted, finite-trial iteration).
+    """
+    return {
+        "ql-inverse": QLFilterILC(None, dsp.inverse(plants.to_discrete(model, DT)), injection),
+        "gradient": GradientILC(model, 0.4 / PEAK_GAIN**2, injection),
+        "norm-optimal-lifted": NormOptimalILC(model, 0.0, 0.01, "lifted", injection),
+        "norm-optimal-riccati": NormOptimalILC(model, 0.0, 0.01, "riccati", injection),
+    }
+
+
+@pytest.mark.parametrize("name", list(laws(MODEL)))
+@pytest.mark.parametrize("reference", ["cosine", "multi-frequency"])
+def test_error_decreases_monotonically_under_50_percent_model_mismatch(name, reference):
+    env = gym.make("ILCLinear-v0", plant=MISMATCHED, reference=reference)
+    history = run_campaign(env, laws(MODEL)[name], 25)
+    assert np.all(np.diff(history.rms) < 0), history.rms
+    assert history.rms[-1] < 0.05 * history.rms[0]
+
+
+def test_monotone_check_fails_for_a_mismatch_outside_the_theory():
+    """Negative control: three extra samples of delay make |1 − U| > 1 at high frequencies."""
+    delayed = signal.dlti([0.02277], [1.0, -1.659, 0.683, 0.0, 0.0, 0.0], dt=DT)
+    env = gym.make("ILCLinear-v0", plant=delayed, reference="multi-frequency")
+    history = run_campaign(env, laws(MODEL)["ql-inverse"], 25)
+    assert not np.all(np.diff(history.rms) < 0)
+
+
+@pytest.mark.parametrize("injection", ["reference", "input"])
+def test_both_injection_points_on_ilclinear(injection):
+    reference_path, input_path = closed_loop()
+    model = reference_path if injection == "reference" else input_path
+    gain = np.max(np.abs(plants.frequency_response(model, FREQS)))
+    agents = [
+        QLFilterILC(None, dsp.inverse(plants.to_discrete(model, DT), 0.5), injection),
+        GradientILC(model, 1.0 / gain**2, injection),
+        NormOptimalILC(model, 0.0, 1e-3, "riccati", injection),
+    ]
+    for agent in agents:
+        env = gym.make(
+            "ILCLinear-v0",
+            plant=reference_path,
+            injection=injection,
+            input_plant=input_path if injection == "input" else None,
+        )
+        history = run_campaign(env, agent, 20)
+        first = history.commands[0]
+        expected_first = history.reference if injection == "reference" else 0.0 * first
+        np.testing.assert_array_equal(first, expected_first)
+        assert np.all(np.diff(history.rms) <= 1e-15), (type(agent).__name__, history.rms)
+        assert history.rms[-1] < 0.01 * history.rms[0], (type(agent).__name__, history.rms)
+
+
+def random_model(rng: np.random.Generator) -> signal.dlti:
+    order = int(rng.integers(1, 5))
+    delay = int(rng.integers(0, min(order, 2) + 1))
+    poles = rng.uniform(-0.9, 0.95, order)
+    zeros = rng.uniform(-1.5, 1.5, order - delay)  # minimum phase or not
+    num = rng.uniform(0.2, 2.0) * np.atleast_1d(np.real(np.poly(zeros)))
+    return signal.dlti(num, np.real(np.poly(poles)), dt=DT)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_lifted_and_riccati_norm_optimal_agree(seed):
+    rng = np.random.default_rng(seed)
+    p, n = 300, 2
+    model = random_model(rng)
+    truth = plants.to_discrete(model, DT)
+    rho, lam = rng.uniform(0.0, 0.05), rng.uniform(1e-3, 0.5)
+    reference = signal.lfilter([0.05], [1.0, -0.95], rng.standard_normal((p, n)), axis=0)
+    agents = [NormOptimalILC(model, rho, lam, method) for method in ("lifted", "riccati")]
+    commands = [agent.reset(reference, DT) for agent in agents]
+    for _ in range(4):
+        # a 30 % gain mismatch so that the iterates differ from the model's own optimum
+        commands = [
+            agent.update(reference - 1.3 * truth.simulate(command))
+            for agent, command in zip(agents, commands, strict=True)
+        ]
+        scale = np.max(np.abs(commands[0] - reference))
+        np.testing.assert_allclose(commands[1], commands[0], rtol=0, atol=1e-9 * scale)
+
+
+def test_lifted_and_riccati_agree_with_per_channel_parameters():
+    rng = np.random.default_rng(11)
+    p = 200
+    models = [MODEL, plants.crs465(5)]
+    reference = signal.lfilter([0.05], [1.0, -0.95], rng.standard_normal((p, 2)), axis=0)
+    agents = [NormOptimalILC(models, [1e-3, 0.0], [0.01, 0.1], m) for m in ("lifted", "riccati")]
+    for agent in agents:
+        agent.reset(reference, DT)
+    errors = reference.copy()
+    commands = [agent.update(errors) for agent in agents]
+    np.testing.assert_allclose(commands[1], commands[0], atol=1e-9 * np.max(np.abs(commands[0])))
+    # the channels are independent: channel 1 alone gives the same result
+    alone = NormOptimalILC(plants.crs465(5), 0.0, 0.1, "riccati")
+    alone.reset(reference[:, 1:], DT)
+    np.testing.assert_allclose(alone.update(errors[:, 1:])[:, 0], commands[1][:, 1], atol=1e-12)
+
+
+def mid_trial_response(agent, f_hz: float, dt: float, p: int) -> complex:
+    """The first update's a_1 = Q·L·e for e = cos(2πft), fitted in the middle of a long trial."""
+    t = np.arange(p) * dt
+    agent.reset(np.zeros((p, 1)), dt)
+    a1 = agent.update(np.cos(2 * np.pi * f_hz * t)[:, None])[:, 0]
+    middle = slice(p // 4, 3 * p // 4)
+    basis = np.column_stack([np.cos(2 * np.pi * f_hz * t), -np.sin(2 * np.pi * f_hz * t)])[middle]
+    (re_part, im_part), *_ = np.linalg.lstsq(basis, a1[middle], rcond=None)
+    return complex(re_part, im_part)
+
+
+@pytest.mark.parametrize(
+    ("agent", "dt"),
+    [
+        (QLFilterILC(signal.dlti(*signal.butter(2, 0.4), dt=DT), dsp.inverse(MODEL)), DT),
+        (QLFilterILC(None, dsp.NoncausalFilter([0.5], lead=3)), DT),
+        (GradientILC(MODEL, 0.8), DT),
+        (NormOptimalILC(MODEL, 1e-3, 0.02, "riccati"), DT),
+        (NormOptimalILC(plants.crs465(1), 1e-4, 1e-3, "riccati"), plants.CRS465_DT),
+    ],
+    ids=["ql-butter-inverse", "ql-lead", "gradient", "norm-optimal", "norm-optimal-crs465"],
+)
+def test_frequency_response_is_the_long_trial_behaviour(agent, dt):
+    for f_hz in (0.1 / dt, 0.23 / dt, 0.41 / dt):
+        q = agent.q_response([f_hz], dt)[0] if hasattr(agent, "q_response") else 1.0
+        predicted = q * agent.frequency_response([f_hz], dt)[0]
+        assert mid_trial_response(agent, f_hz, dt, 4000) == pytest.approx(predicted, abs=1e-6)
+
+
+def test_q_response_is_zero_phase_and_l_response_inverts_the_model():
+    q = signal.dlti(*signal.butter(2, 10.0, fs=1 / DT), dt=DT)
+    agent = QLFilterILC(q, dsp.inverse(MODEL, 0.7))
+    f = np.linspace(0.0, 45.0, 10)
+    expected = np.abs(plants.frequency_response(q, f)) ** 2
+    np.testing.assert_allclose(agent.q_response(f, DT), expected)
+    np.testing.assert_allclose(
+        agent.frequency_response(f, DT) * plants.frequency_response(MODEL, f), 0.7, atol=1e-12
+    )
+    gradient = GradientILC(MODEL, 0.8)
+    np.testing.assert_allclose(
+        gradient.frequency_response(f, DT), 0.8 * np.conj(plants.frequency_response(MODEL, f))
+    )
+    assert not hasattr(gradient, "q_response")
+
+
+def test_continuous_models_are_discretized_at_the_trial_dt():
+    env = gym.make("ILCLinear-v0", plant="crs465-j5")
+    gain = np.max(np.abs(plants.frequency_response(plants.crs465(5), np.linspace(0, 500, 2001))))
+    history = run_campaign(env, GradientILC(plants.crs465(5), 1.0 / gain**2), 10)
+    assert np.all(np.diff(history.rms) < 0)
+    q_lti = signal.lti(*signal.butter(2, 2 * np.pi * 100.0, analog=True))
+    agent = QLFilterILC(q_lti, dsp.inverse(plants.to_discrete(plants.crs465(5), 1e-3), 0.5))
+    history = run_campaign(gym.make("ILCLinear-v0", plant="crs465-j5"), agent, 10)
+    assert history.rms[-1] < 0.1 * history.rms[0]
+
+
+def test_parameter_validation():
+    with pytest.raises(ValueError, match="injection must be one of"):
+        GradientILC(MODEL, 1.0, injection="output")
+    with pytest.raises(ValueError, match=re.escape("step must be positive and finite, got -1.0")):
+        GradientILC(MODEL, -1.0)
+    with pytest.raises(ValueError, match=re.escape("rho + lam must be positive, got rho=0, lam=0")):
+        NormOptimalILC(MODEL, 0, 0)
+    with pytest.raises(ValueError, match=re.escape("lam must be non-negative and finite")):
+        NormOptimalILC(MODEL, 0.1, -1.0)
+    with pytest.raises(ValueError, match="method must be one of"):
+        NormOptimalILC(MODEL, 0.1, 0.1, method="fft")
+    with pytest.raises(ValueError, match="Q: must be causal"):
+        QLFilterILC(dsp.NoncausalFilter([1.0], lead=1), dsp.inverse(MODEL))
+    with pytest.raises(ValueError, match=r"L\[1\]: expected a NoncausalFilter"):
+        QLFilterILC(None, [dsp.inverse(MODEL), "inverse"])
+    with pytest.raises(ValueError, match="unknown plant 'tt300'"):
+        GradientILC("tt300", 1.0)
+    with pytest.raises(ValueError, match="model: plant must be a plant name"):
+        GradientILC(np.ones(3), 1.0)
+    with pytest.raises(ValueError, match="disagree on the channel count: model has 2, rho has 3"):
+        NormOptimalILC([MODEL, MODEL], [0.1, 0.1, 0.1], 0.1)
+
+
+def test_contract_errors_at_reset_and_update():
+    agent = NormOptimalILC(MODEL, 0.0, 0.1, "riccati")
+    with pytest.raises(RuntimeError, match="call reset"):
+        agent.update(np.zeros((100, 1)))
+    with pytest.raises(ValueError, match="reference must have shape"):
+        agent.reset(np.zeros(100), DT)
+    with pytest.raises(ValueError, match=re.escape("has dt=0.01 s but dt=0.001 s was requested")):
+        agent.reset(np.zeros((100, 1)), 0.001)
+    agent.reset(np.zeros((100, 2)), DT)
+    with pytest.raises(ValueError, match=re.escape("error must have shape (100, 2), got (100, 1)")):
+        agent.update(np.zeros((100, 1)))
+    with pytest.raises(ValueError, match="error must be finite"):
+        agent.update(np.full((100, 2), np.nan))
+    per_joint = GradientILC(MODEL, [1.0, 2.0])
+    with pytest.raises(ValueError, match="parameters for 2 channels but the reference has 3"):
+        per_joint.reset(np.zeros((100, 3)), DT)
+    assert per_joint.frequency_response(np.array([1.0, 2.0, 3.0]), DT).shape == (3, 2)

@@ -10,7 +10,7 @@ import pytest
 from scipy import signal
 
 import ilc_gym  # noqa: F401  (registers ILCLinear-v0)
-from ilc_gym import dsp, plants, run_campaign
+from ilc_gym import analysis, dsp, plants, run_campaign
 from ilc_gym.agents import GradientILC, NormOptimalILC, QLFilterILC
 
 DT = plants.TT3000_DT
@@ -58,6 +58,16 @@ def test_error_decreases_monotonically_under_50_percent_model_mismatch(name, ref
     history = run_campaign(env, laws(MODEL)[name], 25)
     assert np.all(np.diff(history.rms) < 0), history.rms
     assert history.rms[-1] < 0.05 * history.rms[0]
+
+
+@pytest.mark.parametrize("name", list(laws(MODEL)))
+def test_lifted_error_map_under_mismatch_is_a_contraction_after_the_delay_sample(name):
+    """M = I − G·L on a finite trial: the first error sample (relative degree 1) is fixed,
+    ‖M‖ on the remaining samples is < 1, so ‖e‖ decreases from every initial error."""
+    m = analysis.lifted_check(MISMATCHED, laws(MODEL)[name], 80, dt=DT).matrix
+    np.testing.assert_array_equal(m[0], np.eye(80)[0])
+    np.testing.assert_allclose(m[1:, 0], 0.0, atol=1e-12)
+    assert np.linalg.norm(m[1:, 1:], 2) < 1.0
 
 
 def test_monotone_check_fails_for_a_mismatch_outside_the_theory():
@@ -214,7 +224,7 @@ def test_parameter_validation():
         GradientILC("tt300", 1.0)
     with pytest.raises(ValueError, match="model: plant must be a plant name"):
         GradientILC(np.ones(3), 1.0)
-    with pytest.raises(ValueError, match="disagree on the channel count: model has 2, rho has 3"):
+    with pytest.raises(ValueError, match="must have the same length: model has 2, rho has 3"):
         NormOptimalILC([MODEL, MODEL], [0.1, 0.1, 0.1], 0.1)
 
 
@@ -232,6 +242,6 @@ def test_contract_errors_at_reset_and_update():
     with pytest.raises(ValueError, match="error must be finite"):
         agent.update(np.full((100, 2), np.nan))
     per_joint = GradientILC(MODEL, [1.0, 2.0])
-    with pytest.raises(ValueError, match="parameters for 2 channels but the reference has 3"):
+    with pytest.raises(ValueError, match="have 2 values but the trial has 3 joints"):
         per_joint.reset(np.zeros((100, 3)), DT)
     assert per_joint.frequency_response(np.array([1.0, 2.0, 3.0]), DT).shape == (3, 2)

@@ -19,6 +19,7 @@ import numpy as np
 from scipy import signal
 
 from ilc_gym import plants
+from ilc_gym.agents._params import joint_count, per_joint_float
 from ilc_gym.dsp import NoncausalFilter, as_filter
 
 __all__ = [
@@ -30,8 +31,8 @@ __all__ = [
     "check_filter_spec",
     "check_model_spec",
     "groups",
+    "non_negative",
     "per_channel",
-    "per_channel_value",
     "stack_response",
 ]
 
@@ -47,43 +48,30 @@ def per_channel(spec: Any, n: int, name: str) -> list[Any]:
     return [spec] * n
 
 
-def per_channel_value(value: Any, n: int | None, name: str, *, allow_zero: bool) -> np.ndarray:
-    """A finite, positive (or non-negative) scalar or one value per channel, as an array.
-
-    With ``n=None`` (not known yet) any 1-D length is accepted.
-    """
-    arr = np.asarray(value, dtype=float) if not isinstance(value, bool) else np.asarray(np.nan)
-    if arr.ndim > 1 or (arr.ndim == 1 and n is not None and arr.size != n) or arr.size == 0:
-        want = "a scalar" if n is None else f"a scalar or {n} values"
-        raise ValueError(f"{name} must be {want}, got {value!r}")
-    ok = np.isfinite(arr) & ((arr >= 0) if allow_zero else (arr > 0))
-    if not np.all(ok):
-        rule = "non-negative" if allow_zero else "positive"
-        raise ValueError(f"{name} must be {rule} and finite, got {value!r}")
-    return arr if n is None else np.broadcast_to(arr, (n,)).copy()
+def non_negative(value: Any, name: str) -> np.ndarray:
+    """A finite, non-negative scalar or one value per joint (0-D or 1-D float array)."""
+    arr = per_joint_float(value, name, positive=False)
+    if np.any(arr < 0):
+        raise ValueError(f"{name} must be non-negative and finite, got {value!r}")
+    return arr
 
 
 def channel_count(**specs: Any) -> int | None:
-    """The channel count the per-channel specs (lists, 1-D arrays) imply; None if all are shared.
-
-    Raises ``ValueError`` when two specs disagree.
-    """
-    counts = {
-        name: len(spec) if isinstance(spec, list) else int(np.size(spec))
+    """The joint count that per-joint specs (lists of models, 1-D arrays) imply; None if all
+    are shared. Raises ``ValueError`` when two specs disagree."""
+    arrays = {
+        name: np.empty(len(spec)) if isinstance(spec, list) else spec
         for name, spec in specs.items()
-        if isinstance(spec, list) or (isinstance(spec, np.ndarray) and spec.ndim == 1)
+        if isinstance(spec, (list, np.ndarray))
     }
-    if len(set(counts.values())) > 1:
-        detail = ", ".join(f"{name} has {count}" for name, count in counts.items())
-        raise ValueError(f"per-channel parameters disagree on the channel count: {detail}")
-    return next(iter(counts.values()), None)
+    return joint_count(**arrays)
 
 
 def check_channels(expected: int | None, n: int) -> None:
-    """Raise when the per-channel parameters were given for a different channel count."""
+    """Raise when the per-joint parameters were given for a different joint count."""
     if expected is not None and expected != n:
         raise ValueError(
-            f"the law has parameters for {expected} channels but the reference has {n}"
+            f"per-joint parameters have {expected} values but the trial has {n} joints"
         )
 
 

@@ -30,9 +30,9 @@ from ilc_gym.agents._feedforward import (
     check_model_spec,
     groups,
     per_channel,
-    per_channel_value,
     stack_response,
 )
+from ilc_gym.agents._params import per_joint_float
 from ilc_gym.dsp import as_filter, backward_lfilter
 
 __all__ = ["GradientILC", "gradient_update"]
@@ -61,7 +61,7 @@ class GradientILC(FeedforwardILC):
     def __init__(self, model: Any, step: float, injection: str = "reference") -> None:
         super().__init__(injection)
         check_model_spec(model)
-        self.step = per_channel_value(step, None, "step", allow_zero=False)
+        self.step = per_joint_float(step, "step")
         self.model = model
         self._channels = channel_count(model=model, step=self.step)
         self._groups: list[tuple[plants.DiscreteModel, float, np.ndarray]] = []

@@ -47,8 +47,8 @@ from ilc_gym.agents._feedforward import (
     check_channels,
     check_model_spec,
     groups,
+    non_negative,
     per_channel,
-    per_channel_value,
     stack_response,
 )
 from ilc_gym.dsp import as_filter
@@ -222,8 +222,8 @@ class NormOptimalILC(FeedforwardILC):
         check_model_spec(model)
         if method not in _METHODS:
             raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
-        self.rho = per_channel_value(rho, None, "rho", allow_zero=True)
-        self.lam = per_channel_value(lam, None, "lam", allow_zero=True)
+        self.rho = non_negative(rho, "rho")
+        self.lam = non_negative(lam, "lam")
         self._channels = channel_count(model=model, rho=self.rho, lam=self.lam)
         if np.any(np.add(*np.broadcast_arrays(self.rho, self.lam)) <= 0):
             raise ValueError(f"rho + lam must be positive, got rho={rho!r}, lam={lam!r}")

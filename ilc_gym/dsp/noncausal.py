@@ -135,14 +135,16 @@ def _z_polynomials(model: Any) -> tuple[np.ndarray, np.ndarray, float | None]:
             "a continuous model has no discrete filter; discretize it first "
             "(e.g. ilc_gym.plants.to_discrete(model, dt))"
         )
-    if isinstance(model, signal.dlti):
-        tf = model if isinstance(model, signal.TransferFunction) else model.to_tf()
-        num, den, dt = np.asarray(tf.num, dtype=float), np.asarray(tf.den, dtype=float), tf.dt
-    elif all(hasattr(model, name) for name in ("A", "B", "C", "D", "dt")):
+    if all(hasattr(model, name) for name in ("A", "B", "C", "D", "dt")):
+        # scipy or python-control state space; ss2tf directly (no normalization warnings for
+        # the exactly-zero leading numerator coefficient of a strictly proper model)
         if np.shape(model.B)[1] != 1 or np.shape(model.C)[0] != 1:
             raise ValueError(f"the model must be SISO, got a {np.shape(model.D)} state-space model")
         num, den = signal.ss2tf(model.A, model.B, model.C, model.D)
         dt = model.dt
+    elif isinstance(model, signal.dlti):
+        tf = model if isinstance(model, signal.TransferFunction) else model.to_tf()
+        num, den, dt = np.asarray(tf.num, dtype=float), np.asarray(tf.den, dtype=float), tf.dt
     elif all(hasattr(model, name) for name in ("num", "den", "dt")):
         num, den = model.num, model.den
         if len(num) != 1 or len(num[0]) != 1:

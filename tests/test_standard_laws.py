@@ -149,6 +149,28 @@ def test_lifted_and_riccati_agree_with_per_channel_parameters():
     np.testing.assert_allclose(alone.update(errors[:, 1:])[:, 0], commands[1][:, 1], atol=1e-12)
 
 
+def test_per_joint_models_and_filters_act_joint_by_joint():
+    models = [MODEL, MISMATCHED]
+    inverses = [dsp.inverse(m, 0.6) for m in models]
+    q = signal.dlti(*signal.butter(2, 0.5), dt=DT)
+    joint = {
+        "ql": (QLFilterILC([q, None], inverses), [QLFilterILC(q, inverses[0]),
+                                                   QLFilterILC(None, inverses[1])]),
+        "gradient": (GradientILC(models, [0.5, 0.3]), [GradientILC(m, s) for m, s in
+                                                        zip(models, [0.5, 0.3], strict=True)]),
+        "norm-optimal": (NormOptimalILC(models, 1e-4, [0.01, 0.1], "riccati"),
+                         [NormOptimalILC(m, 1e-4, lam, "riccati") for m, lam in
+                          zip(models, [0.01, 0.1], strict=True)]),
+    }
+    for name, (both, singles) in joint.items():
+        env = gym.make("ILCLinear-v0", plant=models)
+        together = run_campaign(env, both, 5).errors
+        for i, single in enumerate(singles):
+            alone = run_campaign(gym.make("ILCLinear-v0", plant=models[i]), single, 5).errors
+            np.testing.assert_allclose(together[:, :, i], alone[:, :, 0], atol=1e-13, err_msg=name)
+        assert both.frequency_response([1.0, 2.0], DT).shape == (2, 2)
+
+
 def mid_trial_response(agent, f_hz: float, dt: float, p: int) -> complex:
     """The first update's a_1 = Q·L·e for e = cos(2πft), fitted in the middle of a long trial."""
     t = np.arange(p) * dt

@@ -267,3 +267,16 @@ def test_contract_errors_at_reset_and_update():
     with pytest.raises(ValueError, match="have 2 values but the trial has 3 joints"):
         per_joint.reset(np.zeros((100, 3)), DT)
     assert per_joint.frequency_response(np.array([1.0, 2.0, 3.0]), DT).shape == (3, 2)
+
+
+@pytest.mark.parametrize("injection", ["reference", "input"])
+def test_learned_signal_and_command(injection):
+    agent = QLFilterILC(None, dsp.inverse(MODEL, 0.5), injection)
+    reference = np.linspace(0.0, 1.0, 50)[:, None]
+    first = agent.reset(reference, DT)
+    np.testing.assert_array_equal(agent.learned, np.zeros((50, 1)))
+    command = agent.update(np.ones((50, 1)))
+    offset = reference if injection == "reference" else 0.0
+    np.testing.assert_array_equal(first, offset + agent.learned)
+    np.testing.assert_allclose(command, offset + agent.learned)
+    assert np.max(np.abs(agent.learned)) > 0

@@ -203,10 +203,14 @@ class NormOptimalILC(FeedforwardILC):
             ``injection="reference"``, input-to-output for ``"input"``): a scipy or
             python-control LTI model, continuous ones discretized by zero-order hold at the
             trial's dt; a list gives one model per channel.
-        rho: ρ ≥ 0, weight on ‖a‖² (same units as the error², per unit a²); scalar or per channel.
-        lam: λ ≥ 0, weight on the step ‖a_{k+1} − a_k‖²; scalar or per channel. ρ + λ > 0.
-        method: ``"lifted"`` (dense p × p, sensible up to p ≈ 5,000) or ``"riccati"`` (O(p),
-            any p); both compute the same update to numerical precision.
+        rho: ρ ≥ 0, the weight of ‖a_{k+1}‖² relative to ‖e_{k+1}‖² (a is the command's
+            deviation from the reference for ``injection="reference"``, the feedforward itself
+            for ``"input"``); scalar or per channel.
+        lam: λ ≥ 0, the weight of the step ‖a_{k+1} − a_k‖²; scalar or per channel.
+            ρ + λ > 0.
+        method: ``"riccati"`` (default; O(p) time and memory, any p) or ``"lifted"`` (dense
+            p × p, sensible up to p ≈ 4,000); both compute the same update to numerical
+            precision.
         injection: ``"reference"`` (command = reference + a) or ``"input"`` (command = a).
     """
 
@@ -215,7 +219,7 @@ class NormOptimalILC(FeedforwardILC):
         model: Any,
         rho: float,
         lam: float,
-        method: str = "lifted",
+        method: str = "riccati",
         injection: str = "reference",
     ) -> None:
         super().__init__(injection)

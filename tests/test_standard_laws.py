@@ -273,10 +273,10 @@ def test_contract_errors_at_reset_and_update():
 def test_learned_signal_and_command(injection):
     agent = QLFilterILC(None, dsp.inverse(MODEL, 0.5), injection)
     reference = np.linspace(0.0, 1.0, 50)[:, None]
+    offset = reference if injection == "reference" else 0.0
     first = agent.reset(reference, DT)
     np.testing.assert_array_equal(agent.learned, np.zeros((50, 1)))
-    command = agent.update(np.ones((50, 1)))
-    offset = reference if injection == "reference" else 0.0
     np.testing.assert_array_equal(first, offset + agent.learned)
-    np.testing.assert_allclose(command, offset + agent.learned)
+    command = agent.update(np.ones((50, 1)))
+    np.testing.assert_array_equal(command, offset + agent.learned)
     assert np.max(np.abs(agent.learned)) > 0

@@ -1,1 +1,19 @@
 """Policy-free ILC agents: ``reset(reference, dt) -> command``, ``update(error) -> command``."""
+
+from ilc_gym.agents.d_type import (
+    ApproxDTypeILC,
+    CutoffILC,
+    DTypeILC,
+    UnitGainDTypeILC,
+    cutoff_update,
+)
+from ilc_gym.agents.phase_cancel import PhaseCancelILC
+
+__all__ = [
+    "ApproxDTypeILC",
+    "CutoffILC",
+    "DTypeILC",
+    "PhaseCancelILC",
+    "UnitGainDTypeILC",
+    "cutoff_update",
+]

@@ -6,5 +6,17 @@ with ``fig.savefig(path)``.
 
 from ilc_gym.plotting.analysis import plot_contraction, plot_norrlof
 from ilc_gym.plotting.campaign import plot_rms
+from ilc_gym.plotting.frequency import (
+    plot_convergence,
+    plot_phase_compensation,
+    plot_semi_filters,
+)
 
-__all__ = ["plot_contraction", "plot_norrlof", "plot_rms"]
+__all__ = [
+    "plot_contraction",
+    "plot_convergence",
+    "plot_norrlof",
+    "plot_phase_compensation",
+    "plot_rms",
+    "plot_semi_filters",
+]

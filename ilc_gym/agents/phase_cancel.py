@@ -59,6 +59,7 @@ class PhaseCancelILC(CutoffILC):
         cutoff_hz: float | np.ndarray,
     ) -> None:
         super().__init__(gain, cutoff_hz)
+        self._spec = model
         if isinstance(model, Sequence) and not isinstance(model, str):
             if len(model) == 0:
                 raise ValueError("model list is empty")
@@ -95,7 +96,7 @@ class PhaseCancelILC(CutoffILC):
         return factor if self._per_joint else factor[:, 0]
 
     def __repr__(self) -> str:
-        models = self.models if self._per_joint else self.models[0]
         return (
-            f"PhaseCancelILC(model={models!r}, gain={self.gain!r}, cutoff_hz={self.cutoff_hz!r})"
+            f"PhaseCancelILC(model={self._spec!r}, gain={self.gain!r}, "
+            f"cutoff_hz={self.cutoff_hz!r})"
         )

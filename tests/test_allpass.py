@@ -104,3 +104,20 @@ def test_validation(phi):
     unstable = signal.ZerosPolesGain([0.5], [1.2], 1.0, dt=DT)
     with pytest.raises(ValueError, match="phi must be stable"):
         dsp.filter_forward(unstable, np.zeros(10))
+
+
+def test_second_order_sections_give_the_same_filtering(phi):
+    x = np.random.default_rng(3).normal(size=(500, 2))
+    sos = dsp.sections(phi)
+    np.testing.assert_allclose(dsp.allpass_filter(sos, x), dsp.allpass_filter(phi, x), atol=1e-12)
+    np.testing.assert_allclose(
+        dsp.filter_forward(dsp.inverse(sos), x), dsp.filter_forward(dsp.inverse(phi), x), atol=1e-12
+    )
+    with pytest.raises(ValueError, match=re.escape("second-order sections must have shape (k, 6)")):
+        dsp.filter_forward(np.ones((2, 5)), x)
+    unstable = np.array([[1.0, 0.0, 0.0, 1.0, -1.5, 0.0]])
+    with pytest.raises(ValueError, match="phi must be stable"):
+        dsp.filter_forward(unstable, x)
+    nonminimum = np.array([[1.0, -2.0, 0.0, 1.0, -0.5, 0.0]])
+    with pytest.raises(ValueError, match=re.escape("phi must be minimum phase")):
+        dsp.inverse(nonminimum)

@@ -234,6 +234,7 @@ class _OustaloupILC(CutoffILC):
         self.scaling = scaling
         self.prewarp_hz = prewarp_hz
         self._filters: dict[float, signal.ZerosPolesGain] = {}
+        self._sections: dict[float, np.ndarray] = {}
 
     def filter(self, dt: float) -> signal.ZerosPolesGain:
         """The digital D_N at ``dt`` (:func:`ilc_gym.dsp.oustaloup_discrete`)."""
@@ -246,7 +247,8 @@ class _OustaloupILC(CutoffILC):
         return self._filters[dt]
 
     def _prepare(self, shape: tuple[int, int], dt: float) -> None:
-        self.filter(dt)
+        if dt not in self._sections:  # converted once: zpk2sos costs more than the filtering
+            self._sections[dt] = dsp.sections(self.filter(dt))
 
     def _filter_response(self, f_hz: np.ndarray, dt: float) -> np.ndarray:
         d = self.filter(dt)
@@ -278,7 +280,7 @@ class ApproxDTypeILC(_OustaloupILC):
         super().__init__(gain, cutoff_hz, order, band_hz, scaling, prewarp_hz)
 
     def _compensate(self, error: np.ndarray, dt: float) -> np.ndarray:
-        return dsp.filter_forward(self.filter(dt), error)
+        return dsp.filter_forward(self._sections[dt], error)
 
     def _compensator(self, f_hz: np.ndarray, dt: float) -> np.ndarray:
         return self._filter_response(f_hz, dt)
@@ -315,7 +317,7 @@ class UnitGainDTypeILC(_OustaloupILC):
         super().__init__(gain, cutoff_hz, order, band_hz, "unit-centre", prewarp_hz)
 
     def _compensate(self, error: np.ndarray, dt: float) -> np.ndarray:
-        return dsp.allpass_filter(self.filter(dt), error)
+        return dsp.allpass_filter(self._sections[dt], error)
 
     def _compensator(self, f_hz: np.ndarray, dt: float) -> np.ndarray:
         return dsp.allpass_response(self.filter(dt), f_hz)

@@ -6,6 +6,7 @@ from ilc_gym.dsp.allpass import (
     filter_backward,
     filter_forward,
     inverse,
+    sections,
 )
 from ilc_gym.dsp.dft import dft_filter, dft_frequencies, dft_lowpass, dft_lowpass_response
 from ilc_gym.dsp.oustaloup import (
@@ -29,4 +30,5 @@ __all__ = [
     "oustaloup",
     "oustaloup_discrete",
     "oustaloup_frequencies",
+    "sections",
 ]

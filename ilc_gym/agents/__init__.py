@@ -8,12 +8,15 @@ from ilc_gym.agents.d_type import (
     cutoff_update,
 )
 from ilc_gym.agents.phase_cancel import PhaseCancelILC
+from ilc_gym.agents.phase_lead import PhaseLeadILC, phase_lead_update
 
 __all__ = [
     "ApproxDTypeILC",
     "CutoffILC",
     "DTypeILC",
     "PhaseCancelILC",
+    "PhaseLeadILC",
     "UnitGainDTypeILC",
     "cutoff_update",
+    "phase_lead_update",
 ]

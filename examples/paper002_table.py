@@ -91,7 +91,7 @@ def bandwidths() -> None:
         for label, make in (("s", lambda m: m), ("ZOH", zoh)):
             values = [
                 analysis.learnable_bandwidth(make(plants.crs465(j)), compensator=agent, dt=DT,
-                                             joint=j - 1 if np.ndim(agent.gain) else None)
+                                             joint=j - 1)
                 for j in range(1, 7)
             ]
             print(f"{name:24s}{label:>8s}" + "".join(f"{v:9.2f}" for v in values))

@@ -105,7 +105,9 @@ def test_the_cutoff_acts_on_the_input():
 def test_response_shapes_follow_per_joint_parameters():
     f = np.linspace(0, 100, 11)
     assert DTypeILC(0.05, 3.0).frequency_response(f, DT).shape == (11,)
-    assert DTypeILC(0.05, [2.0, 3.0]).frequency_response(f, DT).shape == (11,)
+    cut_per_joint = DTypeILC(0.05, [2.0, 3.0]).frequency_response(f, DT)
+    assert cut_per_joint.shape == (11, 2)
+    np.testing.assert_array_equal(cut_per_joint[:, 0], cut_per_joint[:, 1])
     assert DTypeILC(0.05, [2.0, 3.0]).q_response(f, DT).shape == (11, 2)
     per_joint = UnitGainDTypeILC(GAINS, CUTOFFS["unit-gain"]).frequency_response(f, DT)
     assert per_joint.shape == (11, 6)
@@ -192,16 +194,18 @@ def test_utmost_learnable_bandwidth_of_joint_5_rises_with_compensation():
 
 
 # -- validation --------------------------------------------------------------------------------
-POSITIVE = "must be a positive number or one per joint"
-
-
 @pytest.mark.parametrize(
     ("make", "message"),
     [
-        (lambda: DTypeILC(-0.05, 2.0), f"gain {POSITIVE}, got -0.05"),
-        (lambda: DTypeILC(0.05, 0.0), f"cutoff_hz {POSITIVE}, got 0.0"),
-        (lambda: DTypeILC(0.05, [[2.0]]), f"cutoff_hz {POSITIVE}, got [[2.0]]"),
-        (lambda: DTypeILC(True, 2.0), f"gain {POSITIVE}, got True"),
+        (lambda: DTypeILC(-0.05, 2.0), "gain must be positive and finite, got -0.05"),
+        (lambda: DTypeILC(0.05, 0.0), "cutoff_hz must be positive and finite, got 0.0"),
+        (lambda: DTypeILC(0.05, [[2.0]]),
+         "cutoff_hz must be a scalar or a 1-D array with one value per joint, got [[2.0]]"),
+        (lambda: DTypeILC(True, 2.0), "gain must be a number or an array of numbers, got True"),
+        (lambda: DTypeILC([0.1, 0.2], [1.0, 2.0, 3.0]),
+         "per-joint parameters must have the same length: gain has 2, cutoff_hz has 3"),
+        (lambda: PhaseCancelILC(JOINTS[:2], [0.1, 0.2, 0.3], 2.0),
+         "per-joint parameters must have the same length: model has 2, gain/cutoff_hz have 3"),
         (lambda: DTypeILC(0.05, 2.0, difference="sided"),
          "difference must be one of ('central', 'forward', 'backward'), got 'sided'"),
         (lambda: UnitGainDTypeILC(0.2, 27.0, alpha=0.4),
@@ -224,13 +228,14 @@ def test_construction_errors(make, message):
 @pytest.mark.parametrize(
     ("agent", "shape", "message"),
     [
-        (DTypeILC([0.1, 0.2], 2.0), (100, 3), "gain has 2 values but the reference has 3 joints"),
+        (DTypeILC([0.1, 0.2], 2.0), (100, 3),
+         "per-joint parameters have 2 values but the trial has 3 joints"),
         (DTypeILC(0.1, [2.0, 3.0]), (100, 1),
-         "cutoff_hz has 2 values but the reference has 1 joints"),
+         "per-joint parameters have 2 values but the trial has 1 joints"),
         (DTypeILC(0.1, 600.0), (100, 1),
          "cutoff_hz=600.0 is above the Nyquist frequency 500 Hz at dt=0.001 s"),
         (PhaseCancelILC(JOINTS[:2], 0.1, 2.0), (100, 3),
-         "model has 2 models but the reference has 3 joints"),
+         "per-joint parameters have 2 values but the trial has 3 joints"),
         (DTypeILC(0.1, 2.0), (100,), "reference must have shape (p, n) with p >= 2, got (100,)"),
     ],
 )

@@ -35,6 +35,7 @@ import numpy as np
 from scipy import signal
 
 from ilc_gym import dsp
+from ilc_gym.agents._params import joint_count, per_joint_float
 
 __all__ = [
     "DIFFERENCES",
@@ -63,20 +64,6 @@ def cutoff_update(
     return dsp.dft_lowpass(command + np.asarray(gain) * compensated_error, cutoff_hz, dt)
 
 
-def _positive(value: Any, name: str) -> float | np.ndarray:
-    """A positive finite scalar, or a 1-D array of them (one per joint)."""
-    message = f"{name} must be a positive number or one per joint, got {value!r}"
-    if isinstance(value, bool):
-        raise ValueError(message)
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(message) from None
-    if arr.ndim > 1 or arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-        raise ValueError(message)
-    return float(arr) if arr.ndim == 0 else arr.copy()
-
-
 def _check_dt(dt: Any) -> float:
     if isinstance(dt, bool) or not np.isscalar(dt) or not np.isfinite(dt) or dt <= 0:
         raise ValueError(f"dt must be a positive finite number of seconds, got {dt!r}")
@@ -86,13 +73,16 @@ def _check_dt(dt: Any) -> float:
 class CutoffILC(ABC):
     """The common frame u_k = Q(u_{k−1} + ΓΦe_{k−1}) of paper 002's laws (module docstring).
 
-    Subclasses define Φ by ``_compensate(error, dt)`` (time domain, (p, n) → (p, n)) and
-    ``_compensator(f_hz, dt)`` (its frequency response, (F,) or (F, n)).
+    ``gain`` and ``cutoff_hz`` (Hz, ≤ Nyquist, checked at ``reset``) are positive numbers or
+    arrays with one value per joint. Subclasses define Φ by ``_compensate(error, dt)`` (time
+    domain, (p, n) → (p, n)) and ``_compensator(f_hz, dt)`` (its frequency response, (F,) or
+    (F, n) when Φ differs per joint).
     """
 
     def __init__(self, gain: float | np.ndarray, cutoff_hz: float | np.ndarray) -> None:
-        self.gain = _positive(gain, "gain")
-        self.cutoff_hz = _positive(cutoff_hz, "cutoff_hz")
+        self.gain = per_joint_float(gain, "gain")
+        self.cutoff_hz = per_joint_float(cutoff_hz, "cutoff_hz")
+        self._joints = joint_count(gain=self.gain, cutoff_hz=self.cutoff_hz)
         self._command: np.ndarray | None = None
         self._dt: float | None = None
 
@@ -106,16 +96,15 @@ class CutoffILC(ABC):
             raise ValueError("reference contains NaN or inf")
         dt = _check_dt(dt)
         n = ref.shape[1]
-        nyquist = 0.5 / dt
-        for name, value in (("gain", self.gain), ("cutoff_hz", self.cutoff_hz)):
-            if np.ndim(value) == 1 and np.size(value) != n:
-                raise ValueError(
-                    f"{name} has {np.size(value)} values but the reference has {n} joints"
-                )
-        if np.any(np.asarray(self.cutoff_hz) > nyquist):
+        if self._joints is not None and self._joints != n:
             raise ValueError(
-                f"cutoff_hz={self.cutoff_hz!r} is above the Nyquist frequency {nyquist:g} Hz "
-                f"at dt={dt} s"
+                f"per-joint parameters have {self._joints} values but the trial has {n} joints"
+            )
+        nyquist = 0.5 / dt
+        if np.any(self.cutoff_hz > nyquist):
+            raise ValueError(
+                f"cutoff_hz={self.cutoff_hz.tolist()!r} is above the Nyquist frequency "
+                f"{nyquist:g} Hz at dt={dt} s"
             )
         self._prepare(ref.shape, dt)
         self._dt = dt
@@ -138,20 +127,25 @@ class CutoffILC(ABC):
 
     # -- frequency domain ------------------------------------------------------------------
     def frequency_response(self, f_hz: np.ndarray, dt: float) -> np.ndarray:
-        """Γ·Φ(e^{j2πf dt}) at ``f_hz`` (Hz): (F,), or (F, n) with per-joint parameters."""
+        """Γ·Φ(e^{j2πf dt}) at ``f_hz`` (Hz): (F,), or (F, n) when any parameter is per joint."""
         f = np.asarray(f_hz, dtype=float)
         if f.ndim != 1:
             raise ValueError(f"f_hz must be 1-D, got shape {f.shape}")
         phi = self._compensator(f, _check_dt(dt))
-        gain = np.asarray(self.gain)
-        if gain.ndim == 1 and phi.ndim == 1:
-            phi = phi[:, None]
-        return gain * phi
+        if self._joints is None:
+            return self.gain * phi
+        if phi.ndim == 1:
+            phi = np.repeat(phi[:, None], self._joints, axis=1)
+        return phi * np.broadcast_to(self.gain, (self._joints,))
 
     def q_response(self, f_hz: np.ndarray, dt: float) -> np.ndarray:
-        """The DFT cutoff Q: 1 for f ≤ cutoff_hz, 0 above; (F,) or (F, n) per-joint cutoffs."""
+        """The DFT cutoff Q: 1 for f ≤ cutoff_hz, 0 above; (F,), or (F, n) when any parameter
+        is per joint."""
         _check_dt(dt)
-        return dsp.dft_lowpass_response(np.asarray(f_hz, dtype=float), self.cutoff_hz)
+        cutoff = self.cutoff_hz if self._joints is None else np.broadcast_to(
+            self.cutoff_hz, (self._joints,)
+        )
+        return dsp.dft_lowpass_response(np.asarray(f_hz, dtype=float), cutoff)
 
     # -- the compensator Φ (subclasses) ------------------------------------------------------
     def _prepare(self, shape: tuple[int, int], dt: float) -> None:  # noqa: B027 (optional hook)
@@ -166,7 +160,10 @@ class CutoffILC(ABC):
         """Φ(e^{j2πf dt}) at ``f_hz``: (F,), or (F, n) when Φ differs per joint."""
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(gain={self.gain!r}, cutoff_hz={self.cutoff_hz!r})"
+        return (
+            f"{type(self).__name__}(gain={self.gain.tolist()!r}, "
+            f"cutoff_hz={self.cutoff_hz.tolist()!r})"
+        )
 
 
 class DTypeILC(CutoffILC):

@@ -65,6 +65,12 @@ class PhaseCancelILC(CutoffILC):
                 raise ValueError("model list is empty")
             self.models = [_as_model(m) for m in model]
             self._per_joint = True
+            if self._joints is not None and self._joints != len(self.models):
+                raise ValueError(
+                    f"per-joint parameters must have the same length: model has "
+                    f"{len(self.models)}, gain/cutoff_hz have {self._joints}"
+                )
+            self._joints = len(self.models)
         else:
             self.models = [_as_model(model)]
             self._per_joint = False
@@ -80,11 +86,7 @@ class PhaseCancelILC(CutoffILC):
         return np.column_stack(columns)
 
     def _prepare(self, shape: tuple[int, int], dt: float) -> None:
-        p, n = shape
-        if self._per_joint and len(self.models) != n:
-            raise ValueError(
-                f"model has {len(self.models)} models but the reference has {n} joints"
-            )
+        p, _ = shape
         factor = self._phase_factor(dsp.dft_frequencies(p, dt), dt)
         self._bins = factor if self._per_joint else factor[:, 0]
 
@@ -97,6 +99,6 @@ class PhaseCancelILC(CutoffILC):
 
     def __repr__(self) -> str:
         return (
-            f"PhaseCancelILC(model={self._spec!r}, gain={self.gain!r}, "
-            f"cutoff_hz={self.cutoff_hz!r})"
+            f"PhaseCancelILC(model={self._spec!r}, gain={self.gain.tolist()!r}, "
+            f"cutoff_hz={self.cutoff_hz.tolist()!r})"
         )

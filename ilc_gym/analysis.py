@@ -15,7 +15,9 @@ u_{j+1} = u_j + γ z^l Φ e_j is e_{j+1} = (1 − γ z^l G Φ) e_j, so:
 - finite trials: the lifted error map I − G L (p × p) and its largest singular value
   (:func:`lifted_check`).
 
-Continuous plants are evaluated at s = jω, discrete ones at z = e^{jωT}. A *compensator* is a
+Continuous plants are evaluated at s = jω, discrete ones at z = e^{jωT}; to analyse exactly the
+model an env simulates, pass its zero-order-hold discretization ``plants.to_discrete(plant, dt)``
+(e.g. ``env.unwrapped.models[0]`` of ``ILCLinear-v0``). A *compensator* is a
 callable ``f_hz -> complex response``, a scipy/python-control LTI model, or any agent exposing
 ``frequency_response(f_hz, dt)`` (an agent's response already includes its gain and lead, so
 leave ``gain=1`` and ``lead=0`` then).

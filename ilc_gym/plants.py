@@ -112,10 +112,13 @@ def _from_python_control(model: Any) -> signal.lti | signal.dlti:
 def as_scipy(model: Any) -> signal.TransferFunction:
     """``model`` as a SISO scipy ``TransferFunction`` (continuous or discrete).
 
-    Accepts scipy ``lti``/``dlti`` objects and python-control ``TransferFunction`` /
-    ``StateSpace`` objects. Raises ``TypeError`` for anything else and ``ValueError`` for a
-    MIMO model.
+    Accepts scipy ``lti``/``dlti`` objects, :class:`DiscreteModel` and python-control
+    ``TransferFunction`` / ``StateSpace`` objects. Raises ``TypeError`` for anything else and
+    ``ValueError`` for a MIMO model.
     """
+    if isinstance(model, DiscreteModel):
+        num = np.trim_zeros(model.b, "f")
+        return signal.TransferFunction(num if num.size else [0.0], model.a, dt=model.dt)
     if type(model).__module__.split(".")[0] == "control":
         model = _from_python_control(model)
     if not isinstance(model, (signal.lti, signal.dlti)):
@@ -153,7 +156,10 @@ def as_scipy(model: Any) -> signal.TransferFunction:
 
 
 def is_discrete(model: Any) -> bool:
-    """True for a discrete-time model (scipy ``dlti`` or python-control with dt ≠ 0)."""
+    """True for a discrete-time model (scipy ``dlti``, :class:`DiscreteModel`, or python-control
+    with dt ≠ 0)."""
+    if isinstance(model, DiscreteModel):
+        return True
     if type(model).__module__.split(".")[0] == "control":
         return bool(model.dt)
     return isinstance(model, signal.dlti)

@@ -147,3 +147,15 @@ def test_lifted_check_of_a_static_gain_and_a_probed_agent():
 def test_analysis_errors(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_the_env_discretized_plant_can_be_analysed_directly():
+    zoh = plants.to_discrete(plants.crs465(5), 0.001)
+    continuous = analysis.utmost_learnable_bandwidth(plants.crs465(5), f_max=500.0)
+    discrete = analysis.utmost_learnable_bandwidth(zoh)
+    # ZOH adds half a sample of delay: a little less phase margin than the s-domain model
+    expected = optimize.brentq(
+        lambda f: _phase_joint5(f) - np.pi * f * 0.001 + np.pi / 2, 0.1, 50.0
+    )
+    assert discrete < continuous
+    assert discrete == pytest.approx(expected, rel=0.01)

@@ -1,17 +1,35 @@
 """Policy-free ILC agents: ``reset(reference, dt) -> command``, ``update(error) -> command``."""
 
+from ilc_gym.agents.d_type import (
+    ApproxDTypeILC,
+    CutoffILC,
+    DTypeILC,
+    UnitGainDTypeILC,
+    cutoff_update,
+)
 from ilc_gym.agents.gradient import GradientILC, gradient_update
 from ilc_gym.agents.norm_optimal import NormOptimalILC, norm_optimal_update
+from ilc_gym.agents.phase_cancel import PhaseCancelILC
 from ilc_gym.agents.phase_lead import PhaseLeadILC, phase_lead_update
 from ilc_gym.agents.ql_filter import QLFilterILC, ql_filter_update
+from ilc_gym.agents.wavelet_tuning import WaveletTuningILC, region_cutoffs, wavelet_tuning_update
 
 __all__ = [
+    "ApproxDTypeILC",
+    "CutoffILC",
+    "DTypeILC",
     "GradientILC",
     "NormOptimalILC",
+    "PhaseCancelILC",
     "PhaseLeadILC",
     "QLFilterILC",
+    "UnitGainDTypeILC",
+    "WaveletTuningILC",
+    "cutoff_update",
     "gradient_update",
     "norm_optimal_update",
     "phase_lead_update",
     "ql_filter_update",
+    "region_cutoffs",
+    "wavelet_tuning_update",
 ]

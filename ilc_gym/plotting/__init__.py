@@ -6,6 +6,11 @@ with ``fig.savefig(path)``.
 
 from ilc_gym.plotting.analysis import plot_contraction, plot_norrlof
 from ilc_gym.plotting.campaign import plot_rms
+from ilc_gym.plotting.frequency import (
+    plot_convergence,
+    plot_phase_compensation,
+    plot_semi_filters,
+)
 from ilc_gym.plotting.schedule import plot_relative_rms, plot_schedule
 from ilc_gym.plotting.wavelet import (
     plot_band_components,
@@ -18,10 +23,13 @@ __all__ = [
     "plot_band_components",
     "plot_band_signals",
     "plot_contraction",
+    "plot_convergence",
     "plot_cutoffs",
     "plot_distribution_index",
     "plot_norrlof",
+    "plot_phase_compensation",
     "plot_relative_rms",
     "plot_rms",
     "plot_schedule",
+    "plot_semi_filters",
 ]

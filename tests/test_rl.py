@@ -18,7 +18,7 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import ilc_gym
-from ilc_gym.agents import PhaseLeadILC
+from ilc_gym.agents import PhaseLeadILC, UnitGainDTypeILC
 from ilc_gym.cli import main
 from ilc_gym.rl import (
     ScheduleEnv,
@@ -50,10 +50,14 @@ def linear_env():
     env.close()
 
 
-@pytest.mark.parametrize("env_id", SCHEDULE_ENVS)
-def test_schedule_envs_pass_gymnasium_and_sb3_checkers(env_id):
+@pytest.mark.parametrize(
+    ("env_id", "law"),
+    [(env_id, "phase-lead") for env_id in SCHEDULE_ENVS]
+    + [("ILCLinearSchedule-v0", "unit-gain-d-type")],
+)
+def test_schedule_envs_pass_gymnasium_and_sb3_checkers(env_id, law):
     _needs(env_id)
-    env = gym.make(env_id, trials=3)
+    env = gym.make(env_id, trials=3, law=law, per_joint=True)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the checkers warn about every contract problem
         check_env(env.unwrapped, skip_render_check=True)
@@ -129,6 +133,22 @@ def test_constant_schedule_is_exactly_the_fixed_phase_lead_law(linear_env):
     assert sum(rewards) == pytest.approx(step["score"], abs=1e-12)
     assert step["score"] == pytest.approx(campaign_score(np.array(rms), env.trials))
     assert step["score"] == pytest.approx(np.mean(np.log10(rms[0] / np.array(rms[1:]))))
+
+
+def test_constant_schedule_of_the_unit_gain_law_is_exactly_the_agent(linear_env):
+    env = gym.make("ILCLinearSchedule-v0", trials=8, law="unit-gain-d-type").unwrapped
+    variation = held_out(env.family, 3, seed=2)[2]
+    action = env.action_for(0.5, 13.0)
+    _, info = env.reset(options={"variation": variation, "base_seed": 4})
+    rms = [info["rms"]]
+    for _ in range(env.trials - 1):
+        step = env.step(action)[-1]
+        rms.append(step["rms"])
+    gain, cutoff = env.schedule(action)
+    agent = UnitGainDTypeILC(float(gain[0]), float(cutoff[0]), band_hz=(1.5, 50.0))
+    np.testing.assert_array_equal(rms, agent_campaign(env, agent, variation, 4, 0, "x").rms)
+    assert env.gain_range == (0.0, 2.0) and rms[-1] < 0.25 * rms[0]  # it learns
+    env.close()
 
 
 def test_divergence_terminates_and_the_return_holds_the_last_level():
@@ -237,7 +257,7 @@ def test_evaluate_command_writes_tables_and_plots(short_run, tmp_path, capsys):
     code = main(argv)
     assert code == 0
     printed = capsys.readouterr().out
-    for method in ("learned", "random", "phase-lead", "wavelet-tuning"):
+    for method in ("learned", "random", "phase-lead", "wavelet-tuning", "unit-gain-d-type"):
         assert method in printed
     names = {p.name for p in tmp_path.iterdir()}
     assert {
@@ -250,7 +270,8 @@ def test_evaluate_command_writes_tables_and_plots(short_run, tmp_path, capsys):
     } <= names
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert [row["method"] for row in summary["summary"]][:2] == ["learned", "random"]
-    assert summary["config"]["design_bandwidth_hz"] == pytest.approx(13.65, abs=0.01)
+    cutoffs = summary["config"]["design_cutoffs_hz"]
+    assert cutoffs["phase-lead"] == pytest.approx(13.65, abs=0.01)  # paper 000: ≈ 13.7 Hz
     assert len(summary["campaigns"]) == 3 * len(summary["summary"])
 
 

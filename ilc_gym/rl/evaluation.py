@@ -8,12 +8,11 @@ seed, so every method sees the same plant, reference and measurement-noise seque
 - ``"learned"``: the policy's deterministic action in the schedule env;
 - ``"random"``: uniform random actions in [−1, 1] (a seeded generator);
 - the hand-designed laws, fixed through the campaign and run by :func:`ilc_gym.run_campaign`
-  on the base env (:func:`hand_designed_agents`): ``"phase-lead"`` is paper 000's
-  conventional ILC with γ = 1, the schedule env's lead and window, and its cutoff at the
-  nominal model's learnable bandwidth f_b (paper 000 Experiment 1: "this learnable bandwidth
-  will yield the best learning performance for conventional ILC"); ``"wavelet-tuning"`` is
-  paper 000's cutoff-tuning law with the same γ, lead, window and f_b, level M = 3 and its
-  other defaults (db4, ``band_mapping="paper"``).
+  on the base env, each with its cutoff at its own learnable bandwidth on the family's
+  nominal model (:func:`hand_designed_agents`; paper 000 Experiment 1: "this learnable
+  bandwidth will yield the best learning performance for conventional ILC"):
+  ``"phase-lead"`` (paper 000's conventional ILC), ``"wavelet-tuning"`` (paper 000's cutoff
+  tuning, f_b = the same bandwidth) and ``"unit-gain-d-type"`` (paper 002's all-pass law).
 
 Each campaign is scored by :func:`ilc_gym.rl.campaign_score` (the schedule env's return), so
 all methods are judged by one rule, including its divergence cut-off.
@@ -32,8 +31,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ilc_gym import analysis
-from ilc_gym.agents import PhaseLeadILC, WaveletTuningILC
+from ilc_gym.agents import PhaseLeadILC, UnitGainDTypeILC, WaveletTuningILC
 from ilc_gym.plotting import plot_relative_rms, plot_schedule
+from ilc_gym.rl.laws import ScheduledPhaseLead
 from ilc_gym.rl.schedule_env import ScheduleEnv, campaign_levels
 from ilc_gym.rl.variations import Variation, held_out
 from ilc_gym.trial import Agent, run_campaign
@@ -42,7 +42,6 @@ __all__ = [
     "Campaign",
     "Evaluation",
     "agent_campaign",
-    "design_bandwidth",
     "evaluate",
     "hand_designed_agents",
     "policy_campaign",
@@ -87,36 +86,45 @@ class Campaign:
         return float(10.0 ** -self.levels[-1])
 
 
-def design_bandwidth(env: ScheduleEnv) -> float:
-    """f_b: the learnable bandwidth (gain 1, the law's lead) of the family's nominal model, Hz
-    (what a designer who knows only the nominal plant would use as the cutoff)."""
+def hand_designed_agents(env: ScheduleEnv) -> tuple[dict[str, Callable[[], Agent]], dict]:
+    """Factories of the fixed laws compared with the learned schedule, and the cutoffs they
+    were designed with.
+
+    A designer who knows only the family's nominal model sets each law's cutoff at the law's
+    learnable bandwidth on that model (:func:`ilc_gym.analysis.learnable_bandwidth` of the law
+    without its cutoff): ``"phase-lead"`` γ = 1 (paper 000) with the lead, window and
+    normalization of the env's law when it is the phase-lead law (else 5, 21, False);
+    ``"wavelet-tuning"`` the same γ, lead and window with f_b = that bandwidth and M = 3;
+    ``"unit-gain-d-type"`` Γ = 0.5 (paper 002 Sec. 5), α = 0.5, band (1.5 Hz, f_N).
+
+    Returns:
+        ({name: factory}, {name: design cutoff, Hz}).
+    """
     if env.family is None or not hasattr(env.family, "nominal_plant"):
         raise ValueError(f"{env.base_env_id}: the variation family has no nominal plant model")
-    lead = int(np.max(env.law.lead))
-    return float(analysis.learnable_bandwidth(env.family.nominal_plant(), gain=1.0, lead=lead))
-
-
-def hand_designed_agents(env: ScheduleEnv, bandwidth_hz: float) -> dict[str, Callable[[], Agent]]:
-    """Factories of the fixed laws compared with the learned schedule, each designed with the
-    nominal learnable bandwidth ``bandwidth_hz`` (see the module docstring)."""
+    plant, dt = env.family.nominal_plant(), env.dt
+    nyquist = 0.5 / dt
     law = env.law
-    return {
+    if isinstance(law, ScheduledPhaseLead):
+        lead, window, normalize = law.lead, law.window, law.normalize
+    else:
+        lead, window, normalize = 5, 21, False
+    f_pl = analysis.learnable_bandwidth(plant, gain=1.0, lead=int(np.max(lead)), dt=dt)
+    band = (1.5, nyquist)
+    f_ug = analysis.learnable_bandwidth(
+        plant, compensator=UnitGainDTypeILC(0.5, nyquist, band_hz=band), dt=dt
+    )
+    agents = {
         "phase-lead": lambda: PhaseLeadILC(
-            gain=1.0,
-            lead=law.lead,
-            cutoff_hz=bandwidth_hz,
-            window=law.window,
-            normalize=law.normalize,
+            gain=1.0, lead=lead, cutoff_hz=f_pl, window=window, normalize=normalize
         ),
         "wavelet-tuning": lambda: WaveletTuningILC(
-            bandwidth_hz,
-            level=3,
-            gain=1.0,
-            lead=law.lead,
-            window=law.window,
-            normalize=law.normalize,
+            f_pl, level=3, gain=1.0, lead=lead, window=window, normalize=normalize
         ),
+        "unit-gain-d-type": lambda: UnitGainDTypeILC(0.5, f_ug, band_hz=band),
     }
+    cutoffs = {"phase-lead": f_pl, "wavelet-tuning": f_pl, "unit-gain-d-type": f_ug}
+    return agents, {name: float(f) for name, f in cutoffs.items()}
 
 
 def policy_campaign(
@@ -268,7 +276,7 @@ class Evaluation:
                 gain,
                 cutoff,
                 [c.groups["reference"] for c in learned],
-                bandwidth_hz=self.config.get("design_bandwidth_hz"),
+                bandwidth_hz=self.config.get("design_cutoffs_hz", {}).get("phase-lead"),
                 title="learned schedule (joint 0)",
             )
         return figures
@@ -395,16 +403,15 @@ def evaluate(
     progress: bool = False,
 ) -> Evaluation:
     """Run ``policy`` (None: skip), the random policy and the ``baselines`` (default
-    :func:`hand_designed_agents` at :func:`design_bandwidth`) on ``variations`` held-out
+    :func:`hand_designed_agents`) on ``variations`` held-out
     variations of ``env``'s family (seed ``seed``); base seeds ``seed·10⁶ + i``."""
     if env.family is None:
         raise ValueError(f"{env.base_env_id}: evaluation needs a variation family")
     cases = held_out(env.family, variations, seed)
     config: dict[str, Any] = {"variations": variations, "seed": seed, "trials": env.trials}
     if baselines is None:
-        f_b = design_bandwidth(env)
-        config["design_bandwidth_hz"] = f_b
-        baselines = hand_designed_agents(env, f_b)
+        baselines, cutoffs = hand_designed_agents(env)
+        config["design_cutoffs_hz"] = cutoffs
     rng = np.random.default_rng(seed)
     methods: list[tuple[str, Callable[[Variation, int, int], Campaign]]] = []
     if policy is not None:

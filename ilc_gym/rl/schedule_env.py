@@ -84,7 +84,8 @@ class ScheduleEnv(gym.Env):
     Each episode is a campaign of ``trials`` trials of a trial-contract base env (``base_env``,
     any env id whose episode is one trial, e.g. ``ILCLinear-v0`` or ``ILCScara-v0``) with a
     parametric learning law inside (``law``; default paper 000's phase-lead law with a
-    zero-phase windowed-sinc cutoff, eq. 10, see :mod:`ilc_gym.rl.laws`). ``reset`` draws this
+    zero-phase windowed-sinc cutoff, eq. 10; or paper 002's D-type family with the DFT cutoff
+    on the command, see :mod:`ilc_gym.rl.laws`). ``reset`` draws this
     episode's variation of the base env (plant parameters, reference, noise) from ``np_random``
     (:mod:`ilc_gym.rl.variations`), builds the base env for it and runs the first trial with
     u_0 = y_d (nothing is learned yet). Every ``step(action)`` then sets the gain γ_j and the
@@ -95,8 +96,8 @@ class ScheduleEnv(gym.Env):
     ``Box(-1, 1, shape=(2,) or (2n,), float32)``: [gain, cutoff], or with ``per_joint=True``
     [gain_1..gain_n, cutoff_1..cutoff_n]. Each entry a ∈ [−1, 1] maps, with s = (a + 1)/2, to
 
-    - gain γ = γ_min + s·(γ_max − γ_min) (linear; ``gain_range``, default (0, 2): 0 stops
-      learning, paper 000 uses 1),
+    - gain γ = γ_min + s·(γ_max − γ_min) (linear; ``gain_range``, default the law's: (0, 2)
+      for the phase-lead law, whose paper uses 1; 0 stops learning),
     - cutoff f = f_min·(f_max/f_min)^s (log scale; ``cutoff_range_hz``, default
       (f_N/50, f_N), f_N = 1/(2 dt) the Nyquist frequency, where the kernel is the unit impulse:
       no filtering).
@@ -146,8 +147,9 @@ class ScheduleEnv(gym.Env):
       :func:`ilc_gym.rl.variations.default_family`; none for unknown ids), ``None`` (no
       randomization) or a family object; ``split``: ``"train"`` or ``"test"`` (held-out
       references).
-    - ``law``: ``"phase-lead"``; ``law_kwargs``: its arguments (``lead`` 5, ``window`` 21,
-      ``normalize`` False).
+    - ``law``: ``"phase-lead"`` (default), ``"d-type"``, ``"approx-d-type"`` or
+      ``"unit-gain-d-type"`` (:mod:`ilc_gym.rl.laws`); ``law_kwargs``: its arguments (phase
+      lead: ``lead`` 5, ``window`` 21, ``normalize`` False; the D-type family: the agent's own).
     - ``trials``: campaign length, ≥ 2 (default 50); ``per_joint``: one gain and cutoff per
       joint (default False: shared).
     - ``gain_range``, ``cutoff_range_hz``: the action ranges (see Action Space).
@@ -172,7 +174,7 @@ class ScheduleEnv(gym.Env):
         law_kwargs: dict[str, Any] | None = None,
         trials: int = 50,
         per_joint: bool = False,
-        gain_range: tuple[float, float] = (0.0, 2.0),
+        gain_range: tuple[float, float] | None = None,
         cutoff_range_hz: tuple[float, float] | None = None,
         level: int = 3,
         wavelet: str = "db4",
@@ -208,7 +210,9 @@ class ScheduleEnv(gym.Env):
         self.level = check_level(level, self.p, wavelet)
 
         nyquist = 0.5 / self.dt
-        self.gain_range = self._range(gain_range, "gain_range", minimum=0.0)
+        self.gain_range = self._range(
+            self.law.gain_range if gain_range is None else gain_range, "gain_range", minimum=0.0
+        )
         self.cutoff_range_hz = self._range(
             cutoff_range_hz if cutoff_range_hz is not None else (nyquist / 50.0, nyquist),
             "cutoff_range_hz",

@@ -236,13 +236,13 @@ class Evaluation:
         methods = self.methods
         lines = []
         for category, groups in self.breakdowns().items():
-            head = f"{category:<24}" + "".join(f"{m:>16}" for m in methods)
+            head = f"{category:<24}" + "".join(f"{m:>18}" for m in methods)
             lines += [head, "-" * len(head)]
             for group, by in groups.items():
                 count = sum(1 for c in self.of(methods[0]) if c.groups.get(category) == group)
                 label = f"{group} ({count})"
                 lines.append(
-                    f"{label:<18}" + "".join(f"{by.get(m, np.nan):>16.3f}" for m in methods)
+                    f"{label:<18}" + "".join(f"{by.get(m, np.nan):>18.3f}" for m in methods)
                 )
             lines.append("")
         return "\n".join(lines).rstrip()
@@ -284,12 +284,12 @@ class Evaluation:
     def table(self) -> str:
         """The summary as a fixed-width text table (what ``ilc-gym evaluate`` prints)."""
         rows = self.summary()
-        head = f"{'method':<16}{'score':>14}{'final/first':>13}{'cut off':>9}{'learned wins':>14}"
+        head = f"{'method':<18}{'score':>14}{'final/first':>13}{'cut off':>9}{'learned wins':>14}"
         lines = [head, "-" * len(head)]
         for r in rows:
             wins = f"{r['learned_wins']}/{r['campaigns']}" if "learned_wins" in r else "-"
             lines.append(
-                f"{r['method']:<16}{r['score_mean']:>8.3f} ±{r['score_std']:<5.2f}"
+                f"{r['method']:<18}{r['score_mean']:>8.3f} ±{r['score_std']:<5.2f}"
                 f"{r['final_ratio_median']:>13.2e}{r['cut_off']:>9d}{wins:>14}"
             )
         return "\n".join(lines)

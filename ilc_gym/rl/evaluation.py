@@ -242,7 +242,7 @@ class Evaluation:
                 count = sum(1 for c in self.of(methods[0]) if c.groups.get(category) == group)
                 label = f"{group} ({count})"
                 lines.append(
-                    f"{label:<18}" + "".join(f"{by.get(m, np.nan):>18.3f}" for m in methods)
+                    f"{label:<24}" + "".join(f"{by.get(m, np.nan):>18.3f}" for m in methods)
                 )
             lines.append("")
         return "\n".join(lines).rstrip()

@@ -3,6 +3,7 @@
 Importing the package registers the environments with Gymnasium:
 
 - ``ILCLinear-v0``: linear plants (the papers' identified models or the user's own).
+- ``ILCScara-v0``: a PyBullet SCARA manipulator (SEIKO TT3000-like) under joint PD feedback.
 """
 
 from gymnasium.envs.registration import register, registry
@@ -14,6 +15,7 @@ __version__ = "0.1.0"
 
 _ENVS = {
     "ILCLinear-v0": "ilc_gym.envs.linear:ILCLinearEnv",
+    "ILCScara-v0": "ilc_gym.envs.scara:ILCScaraEnv",
 }
 
 for _env_id, _entry_point in _ENVS.items():

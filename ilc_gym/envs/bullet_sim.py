@@ -1,0 +1,112 @@
+"""A small owner of one PyBullet physics server: one ``BulletClient`` per env instance.
+
+Every env gets its own server, so several envs in one process never share state:
+``pybullet.DIRECT`` (headless, the default) or ``pybullet.GUI`` for ``render_mode="human"``.
+The class knows nothing about robots; :mod:`ilc_gym.envs.scara_robot` builds on it.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from importlib import resources
+
+import numpy as np
+import pybullet
+from pybullet_utils import bullet_client
+
+__all__ = ["BulletSim"]
+
+_ASSETS = "assets"
+
+
+class BulletSim:
+    """One physics server at a fixed time step, gravity along −z.
+
+    Args:
+        physics_hz: physics rate, Hz; ``stepSimulation`` advances 1/physics_hz s.
+        gui: connect with ``pybullet.GUI`` (needs a display) instead of ``pybullet.DIRECT``.
+        gravity: gravitational acceleration, m/s² (applied as −gravity along z).
+
+    ``client`` is the :class:`pybullet_utils.bullet_client.BulletClient`; ``close()`` disconnects
+    it and may be called any number of times.
+    """
+
+    def __init__(self, physics_hz: float, *, gui: bool = False, gravity: float = 9.81) -> None:
+        if gui and sys.platform.startswith("linux") and not (
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+        ):
+            # pybullet.connect(GUI) without a display exits the whole process: refuse first
+            raise RuntimeError(
+                'render_mode="human" needs a display (DISPLAY is not set); '
+                'use render_mode="rgb_array" for headless rendering'
+            )
+        self.physics_hz = float(physics_hz)
+        self.gravity = float(gravity)
+        mode = pybullet.GUI if gui else pybullet.DIRECT
+        self.client: bullet_client.BulletClient | None = bullet_client.BulletClient(
+            connection_mode=mode
+        )
+        if gui:
+            self.client.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0)
+        self.reset_world()
+
+    @property
+    def client_id(self) -> int:
+        """The physics-client id for direct ``pybullet.*(..., physicsClientId=...)`` calls."""
+        return self._live()._client
+
+    def reset_world(self) -> None:
+        """Remove every body and restore the time step and gravity."""
+        client = self._live()
+        client.resetSimulation()
+        client.setTimeStep(1.0 / self.physics_hz)
+        client.setGravity(0.0, 0.0, -self.gravity)
+
+    def load_asset(self, filename: str, **kwargs) -> int:
+        """Load a URDF shipped in ``ilc_gym/envs/assets`` (``kwargs`` go to ``loadURDF``)."""
+        client = self._live()
+        source = resources.files("ilc_gym.envs").joinpath(_ASSETS, filename)
+        with resources.as_file(source) as path:
+            return client.loadURDF(str(path), **kwargs)
+
+    def render_rgb(
+        self,
+        *,
+        width: int,
+        height: int,
+        target: tuple[float, float, float],
+        distance: float,
+        yaw: float,
+        pitch: float,
+        fov: float = 50.0,
+    ) -> np.ndarray:
+        """An RGB image, uint8 array (height, width, 3), from pybullet's tiny software renderer
+        (works headless). Angles in degrees, lengths in m."""
+        client = self._live()
+        view = client.computeViewMatrixFromYawPitchRoll(
+            cameraTargetPosition=target, distance=distance, yaw=yaw, pitch=pitch, roll=0.0,
+            upAxisIndex=2,
+        )
+        projection = client.computeProjectionMatrixFOV(
+            fov=fov, aspect=width / height, nearVal=0.05, farVal=10.0
+        )
+        _, _, rgba, _, _ = client.getCameraImage(
+            width, height, viewMatrix=view, projectionMatrix=projection,
+            renderer=pybullet.ER_TINY_RENDERER,
+        )
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3].copy()
+
+    def close(self) -> None:
+        """Disconnect the server (idempotent)."""
+        client, self.client = self.client, None
+        if client is not None:
+            try:
+                client.disconnect()
+            except pybullet.error:  # already gone (e.g. the GUI window was closed)
+                pass
+
+    def _live(self) -> bullet_client.BulletClient:
+        if self.client is None:
+            raise RuntimeError("the simulation has been closed")
+        return self.client

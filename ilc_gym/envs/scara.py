@@ -1,0 +1,369 @@
+"""``ILCScara-v0``: a PyBullet SCARA robot under joint PD feedback; one episode = one trial."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ilc_gym.envs.bullet_sim import BulletSim
+from ilc_gym.envs.scara_robot import JOINT_NAMES, SafetyStop, ScaraRobot
+from ilc_gym.envs.trial_env import TrialEnv
+from ilc_gym.references import make_reference, sample_count
+
+__all__ = ["ILCScaraEnv"]
+
+_INJECTIONS = ("reference", "input")
+_RESET_OPTIONS = ("initial_state_noise",)
+COMMAND_RANGE_FRACTION = 0.95
+"""With ``injection="reference"`` a joint's safe command range is ±0.95 × its nearer URDF limit."""
+
+
+class ILCScaraEnv(TrialEnv):
+    """Iterative learning control on a simulated 4-axis SCARA robot; one episode is one trial.
+
+    ## Description
+
+    A PyBullet model of a SCARA manipulator like paper 000's SEIKO TT3000 (Sec. IV): shoulder
+    and elbow revolute about vertical axes (links 0.35 m and 0.30 m), a vertical prismatic
+    quill and a revolute wrist (``ilc_gym/envs/assets/scara.urdf``; masses, inertias, joint
+    damping, joint and effort limits from the file). Every joint runs under PD feedback
+    computed at the physics rate in torque mode, with the quill's gravity load compensated and
+    the torques saturated at the effort limits; the default gains make the shoulder loop close
+    to paper 000's identified model (eq. 12: real poles 0.902 and 0.759 at dt = 0.01 s, DC gain
+    1). Gains, the loop equation and the robot's numbers are in :mod:`ilc_gym.envs.scara_robot`.
+
+    The default task is paper 000's 10° "cosine" turn and return in 1 s on the shoulder while
+    the other joints hold home; ``reset()`` puts the robot exactly at home, ``step(command)``
+    runs the whole trial.
+
+    **Sampling.** The command is sampled at ``dt`` and held between samples (zero-order hold)
+    for ``physics_hz·dt`` physics steps. Output sample k is the joint position at t = k·dt,
+    measured *before* command sample k starts acting: y(k) depends on command samples
+    0..k−1 only, so the sampled loop is strictly proper (relative degree ≥ 1) like eq. 12,
+    y(0) is the start position, and the last command sample influences nothing measured
+    (the physics runs (p − 1)·physics_hz·dt steps per trial).
+
+    With ``injection="reference"`` (default, the papers' choice) the command is the PD target of
+    every joint (rad, or m for the quill). With ``injection="input"`` the PD tracks the
+    reference and the command is a feedforward torque (N·m, or N for the quill) added to each
+    joint's PD torque before saturation.
+
+    ## Action Space
+
+    ``Box(-limit, limit, shape=(p, n), float64)``: one column per joint of ``joints`` (n = 1,
+    the shoulder, by default; the other joints hold home under their PD loops, not
+    commanded by the agent). ``"reference"``: limit = 0.95 × the nearer URDF joint limit
+    (shoulder, elbow 2.40 rad; quill 0.071 m; wrist 5.97 rad). ``"input"``: limit = the effort
+    limits (100, 60 N·m; 150 N; 5 N·m). Values outside are clipped and counted in
+    ``info["clipped"]``. A command of the wrong shape or containing NaN/inf raises
+    ``ValueError`` and leaves the env untouched and ready.
+
+    ## Observation Space
+
+    ``Box(-bound, bound, shape=(p, n), float64)``, bound = ``divergence_bound``: the trial's
+    tracking error e = r − y of the joints in ``joints`` (y measured, with measurement noise).
+    ``reset`` returns zeros.
+
+    ## Rewards
+
+    −RMS(e) over all samples and channels (rad and m mixed as they come).
+
+    ## Starting State
+
+    Every reset puts every joint exactly at home (all 0: arm stretched along +x, quill
+    mid-stroke) at rest with ``resetJointState``, so repeated trials are bit-identical;
+    ``initial_state_noise`` adds Gaussian position offsets drawn from ``np_random``. A
+    ``randomize`` fraction > 0 redraws payload and Coulomb friction at every reset.
+
+    ## Episode End
+
+    Every step ends the episode: ``terminated=True``, ``truncated=False``. A second ``step``
+    without ``reset``, or a ``step`` before any ``reset``, raises
+    ``gymnasium.error.ResetNeeded``. The trial *diverged* (``info["diverged"]=True``) when
+
+    - a joint comes within 1e−3 (rad or m) of its URDF limit, or the simulator returns a
+      non-finite state: a safety stop ends the motion there (checked after every physics step;
+      the remaining samples hold the stop position, or NaN for a non-finite state, and
+      ``info["safety_stop"]`` says which joint and when; after a non-finite state the next
+      reset rebuilds the world from the URDF), or
+    - |e| exceeds ``divergence_bound`` anywhere.
+
+    The error of a diverged trial is clipped to ±bound (NaN outputs count as 0), so the
+    observation is always finite; pybullet never raises from inside a trial.
+
+    ## Info
+
+    ``reset``: ``reference`` (p, n), ``dt``, ``time`` (p,), ``trial``, ``joint_names`` (of the
+    n channels), ``payload_kg`` and ``coulomb_friction`` (4,) in effect for the coming trial.
+    ``step``: ``output`` (p, n, measured), ``command`` (p, n, as applied), ``rms``,
+    ``rms_per_joint``, ``max_abs_error``, ``clipped``, ``trial``, ``diverged``,
+    ``safety_stop`` (``None`` or a description), ``joint_positions`` (p, 4: every joint's
+    position at the sample instants, noise-free, rad or m).
+
+    ## Arguments
+
+    - ``reference``: ``"cosine"``, ``"multi-frequency"``, ``"harmonic"`` (see
+      :mod:`ilc_gym.references`) or an array (p,) / (p, len(joints)), displacement from home in
+      rad (m for the quill). It must stay inside the safe command range. Default ``"cosine"``.
+    - ``joints``: the joints that follow the reference and form the n channels of action
+      and observation (names or indices 0..3, in the reference's column order, or ``"all"``);
+      the others hold home. Default ``("shoulder",)``, as in paper 000 (one joint learns).
+    - ``duration``: trial length, s (default 1.0; ignored for an array reference).
+    - ``dt``: sampling period, s (default 0.01: p = 100).
+    - ``physics_hz``: physics and PD rate, Hz (default 1000); ``physics_hz·dt`` must be an
+      integer.
+    - ``injection``: ``"reference"`` (default) or ``"input"`` (see Description).
+    - ``noise_std``: standard deviation of Gaussian measurement noise on the outputs (rad or
+      m; scalar or 4 values, one per robot joint), drawn from ``np_random``. Default 0.
+    - ``payload_kg``: point mass at the tool's centre of mass, kg (not gravity-compensated).
+      Default 0.
+    - ``coulomb_friction``: Coulomb friction of the joints, N·m or N (scalar or per joint).
+      Default 0.
+    - ``randomize``: fraction in [0, 1]; at every reset the payload and each joint's friction
+      are drawn as nominal × (1 + randomize·U(−1, 1)) from ``np_random``. Default 0.
+    - ``initial_state_noise``: standard deviation of the home-position offsets, rad or m
+      (scalar or per joint); ``reset(options={"initial_state_noise": ...})`` overrides it for
+      one reset. Default 0.
+    - ``kp``, ``kd``: PD gains per joint (4 values; defaults in
+      :mod:`ilc_gym.envs.scara_robot`).
+    - ``divergence_bound``: |e| (rad or m) above which a trial counts as diverged. Default 1.0.
+    - ``render_mode``: ``None``, ``"rgb_array"`` (a 320×240 camera image of the robot from
+      pybullet's tiny renderer, headless) or ``"human"`` (pybullet's GUI, needs a display;
+      trials then play at wall-clock speed).
+
+    ``env.unwrapped.client`` is the env's own ``pybullet_utils.bullet_client.BulletClient``
+    (DIRECT, or GUI for ``"human"``); ``env.unwrapped.robot`` the :class:`ScaraRobot`.
+    ``close()`` disconnects it and may be called again.
+
+    ## Version History
+
+    - v0: initial release.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 100,
+    }
+    RENDER_SIZE = (320, 240)
+    """Width and height of ``render()`` images, pixels."""
+
+    def __init__(
+        self,
+        reference: str | np.ndarray = "cosine",
+        *,
+        joints: Sequence[str | int] | str | int = ("shoulder",),
+        duration: float = 1.0,
+        dt: float = 0.01,
+        physics_hz: float = 1000.0,
+        injection: str = "reference",
+        noise_std: float | Sequence[float] = 0.0,
+        payload_kg: float = 0.0,
+        coulomb_friction: float | Sequence[float] = 0.0,
+        randomize: float = 0.0,
+        initial_state_noise: float | Sequence[float] = 0.0,
+        kp: Sequence[float] | None = None,
+        kd: Sequence[float] | None = None,
+        divergence_bound: float = 1.0,
+        render_mode: str | None = None,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be None or one of {self.metadata['render_modes']}, "
+                f"got {render_mode!r}"
+            )
+        if injection not in _INJECTIONS:
+            raise ValueError(f"injection must be one of {_INJECTIONS}, got {injection!r}")
+        self.render_mode = render_mode
+        self.injection = injection
+        sample_count(duration, dt)  # validates duration and dt
+        self._dt = float(dt)
+        self._substeps = self._physics_substeps(physics_hz, self._dt)
+        self._joints = self._joint_indices(joints)
+        self._joint_names = [JOINT_NAMES[j] for j in self._joints]
+        self._noise_std = _per_joint(noise_std, "noise_std")
+        self._friction = _per_joint(coulomb_friction, "coulomb_friction")
+        self._initial_noise = _per_joint(initial_state_noise, "initial_state_noise")
+        self._payload = _non_negative(payload_kg, "payload_kg")
+        self._randomize = _non_negative(randomize, "randomize")
+        if self._randomize > 1.0:
+            raise ValueError(f"randomize must be a fraction in [0, 1], got {randomize!r}")
+        self._divergence_bound = _non_negative(divergence_bound, "divergence_bound")
+        if self._divergence_bound == 0.0:
+            raise ValueError(f"divergence_bound must be positive, got {divergence_bound!r}")
+
+        self._sim = BulletSim(physics_hz, gui=render_mode == "human")
+        try:
+            self.robot = ScaraRobot(self._sim, kp=kp, kd=kd)
+            self._build_reference(reference, duration)
+        except Exception:
+            self._sim.close()
+            raise
+        limit = self._position_range() if injection == "reference" else self.robot.effort
+        self._command_limit = limit[self._joints].copy()
+        self._needs_reload = False
+        self._stop: SafetyStop | None = None
+        self._positions: np.ndarray | None = None
+        self.payload_kg = self._payload
+        self.coulomb_friction = self._friction.copy()
+        self._build_spaces()
+
+    # -- construction helpers ---------------------------------------------------------------
+    @staticmethod
+    def _physics_substeps(physics_hz: float, dt: float) -> int:
+        if (
+            isinstance(physics_hz, bool)
+            or not np.isscalar(physics_hz)
+            or not np.isfinite(physics_hz)
+            or physics_hz <= 0
+        ):
+            raise ValueError(f"physics_hz must be a positive finite number, got {physics_hz!r}")
+        ratio = physics_hz * dt
+        substeps = round(ratio)
+        if substeps < 1 or abs(ratio - substeps) > 1e-9 * max(1.0, ratio):
+            raise ValueError(
+                f"physics_hz·dt must be a positive integer (physics steps per sample), "
+                f"got {physics_hz!r}·{dt!r} = {ratio:.6g}"
+            )
+        return substeps
+
+    @staticmethod
+    def _joint_indices(joints: Sequence[str | int] | str | int) -> list[int]:
+        if isinstance(joints, str) and joints == "all":
+            return list(range(len(JOINT_NAMES)))
+        items = [joints] if isinstance(joints, (str, int, np.integer)) else list(joints)
+        if not items:
+            raise ValueError("joints must name at least one joint")
+        indices = []
+        for item in items:
+            if isinstance(item, str) and item in JOINT_NAMES:
+                indices.append(JOINT_NAMES.index(item))
+            elif (
+                isinstance(item, (int, np.integer))
+                and not isinstance(item, bool)
+                and 0 <= item < len(JOINT_NAMES)
+            ):
+                indices.append(int(item))
+            else:
+                raise ValueError(
+                    f"unknown joint {item!r}; joints are {JOINT_NAMES}, indices 0..3 or 'all'"
+                )
+        if len(set(indices)) < len(indices):
+            raise ValueError(f"joints must not repeat, got {joints!r}")
+        return indices
+
+    def _position_range(self) -> np.ndarray:
+        return COMMAND_RANGE_FRACTION * np.minimum(
+            np.abs(self.robot.lower - self.robot.home), np.abs(self.robot.upper - self.robot.home)
+        )
+
+    def _build_reference(self, reference: str | np.ndarray, duration: float) -> None:
+        motion = make_reference(reference, duration=duration, dt=self._dt, n=len(self._joints))
+        safe = self._position_range()[self._joints]
+        excess = np.abs(motion) > safe
+        if excess.any():
+            c = int(np.argwhere(excess)[0, 1])
+            raise ValueError(
+                f"reference on joint {self._joint_names[c]} reaches "
+                f"{np.max(np.abs(motion[:, c])):.4g}, beyond its safe range ±{safe[c]:.4g} "
+                "(rad, or m for the quill)"
+            )
+        self._reference = self.robot.home[self._joints] + motion
+        self._targets = np.tile(self.robot.home, (motion.shape[0], 1))
+
+    # -- the contract ---------------------------------------------------------------------
+    @property
+    def client(self):
+        """The env's ``BulletClient`` (``None`` after ``close()``)."""
+        return self._sim.client
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        obs, info = super().reset(seed=seed, options=options)
+        info["payload_kg"] = self.payload_kg
+        info["coulomb_friction"] = self.coulomb_friction.copy()
+        return obs, info
+
+    def step(self, command: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        error, reward, terminated, truncated, info = super().step(command)
+        info["safety_stop"] = None if self._stop is None else str(self._stop)
+        info["joint_positions"] = self._positions.copy()
+        return error, reward, terminated, truncated, info
+
+    def _on_reset(self, options: dict[str, Any]) -> None:
+        unknown = sorted(set(options) - set(_RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; known: {list(_RESET_OPTIONS)}")
+        noise = self._initial_noise
+        if "initial_state_noise" in options:
+            noise = _per_joint(options["initial_state_noise"], "initial_state_noise")
+        if self._sim.client is None:
+            raise RuntimeError("the env has been closed")
+        if self._needs_reload:
+            self.robot.reload()
+            self._needs_reload = False
+        payload, friction = self._payload, self._friction
+        if self._randomize > 0.0:
+            draw = 1.0 + self._randomize * self.np_random.uniform(-1.0, 1.0, size=1 + friction.size)
+            payload, friction = payload * draw[0], friction * draw[1:]
+        self.payload_kg, self.coulomb_friction = float(payload), friction
+        self.robot.set_payload(self.payload_kg)
+        self.robot.set_friction(friction)
+        start = self.robot.home
+        if np.any(noise > 0):
+            start = start + noise * self.np_random.normal(size=start.size)
+        self.robot.reset(start)
+        self._stop = None
+
+    def _run_trial(self, command: np.ndarray) -> tuple[np.ndarray, bool]:
+        targets, feedforward = self._targets.copy(), None
+        if self.injection == "reference":
+            targets[:, self._joints] = command
+        else:
+            targets[:, self._joints] = self._reference
+            feedforward = np.zeros_like(targets)
+            feedforward[:, self._joints] = command
+        pace = self._dt if self.render_mode == "human" else None
+        positions, self._stop = self.robot.track(targets, feedforward, self._substeps, pace=pace)
+        if self._stop is not None and self._stop.reason == "non_finite":
+            self._needs_reload = True
+        self._positions = positions
+        output = positions[:, self._joints]
+        noise = self._noise_std[self._joints]
+        if np.any(noise > 0):
+            output = output + noise * self.np_random.normal(size=output.shape)
+        return output, self._stop is not None
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array":
+            return None
+        width, height = self.RENDER_SIZE
+        return self._sim.render_rgb(
+            width=width, height=height, target=(0.3, 0.0, 0.3), distance=1.1, yaw=40.0,
+            pitch=-35.0,
+        )
+
+    def close(self) -> None:
+        self._sim.close()
+        super().close()
+
+
+def _per_joint(value: Any, name: str) -> np.ndarray:
+    """A non-negative finite scalar or 4 values, as a (4,) array."""
+    arr = np.asarray(value, dtype=float)
+    n = len(JOINT_NAMES)
+    if arr.ndim > 1 or (arr.ndim == 1 and arr.size != n):
+        raise ValueError(
+            f"{name} must be a scalar or have {n} values (one per joint), got shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr) & (arr >= 0)):
+        raise ValueError(f"{name} must be non-negative and finite, got {value!r}")
+    return np.broadcast_to(arr, (n,)).copy()
+
+
+def _non_negative(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not np.isscalar(value) or not np.isfinite(value) or value < 0:
+        raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")
+    return float(value)

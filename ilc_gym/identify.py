@@ -1,0 +1,222 @@
+"""Closed-loop model identification from an ilc-gym env, through the env's own trials.
+
+Paper 000 (Sec. IV) identified "a rough system model" of its robot's joint loop, eq. 12,
+G(z) = 0.02277 z / (z² − 1.659 z + 0.683), to read the learnable bandwidth of the phase-lead
+law off |1 − γ z^l G(z)| < 1 (eq. 6). :func:`closed_loop_model` does the same for any env of the
+trial contract (``ILCScara-v0``, ``ILCLinear-v0``, …):
+
+1. one trial with the zero command (the baseline y₀: the robot holding home, or the free
+   response to the reference with ``injection="input"``), then ``trials`` trials whose
+   command is the baseline plus an excitation u on channel ``joint`` (a random-phase
+   multisine on the trial's DFT bins up to ``band_hz``, or a linear chirp);
+2. the impulse response h(0..p−1) from command to the output increment y − y₀, by least
+   squares over the stacked trials: every trial starts from the same rest state, so
+   y(k) − y₀(k) = Σ_{i≤k} h(i)·u(k − i) holds exactly for a linear loop (no periodicity or
+   windowing assumptions);
+3. the frequency response H(f) = Σ_k h(k)·e^{−j2πf·k·dt} on the excited bins;
+4. a strictly proper discrete model of the given order fitted to H by least squares,
+   Sanathanan–Koerner iterations (Levy's linearized fit reweighted by the previous
+   denominator, which converges to the output-error fit min Σ|H − B/A|²)::
+
+       G(z) = (b₁ z^{n−1} + … + b_n) / (z^n + a₁ z^{n−1} + … + a_n)
+
+   (relative degree ≥ 1: the envs measure y(k) before command sample k acts).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy import signal
+from scipy.linalg import toeplitz
+
+__all__ = ["ClosedLoopModel", "closed_loop_model"]
+
+_EXCITATIONS = ("multisine", "chirp")
+
+
+@dataclass(frozen=True)
+class ClosedLoopModel:
+    """Result of :func:`closed_loop_model`.
+
+    Attributes:
+        model: the fitted ``scipy.signal.dlti`` (TransferFunction) from command to output of
+            the channel, sampling period the env's dt.
+        fit: frequency-domain fit 1 − ‖H − Ĝ‖₂ / ‖H‖₂ over ``freqs_hz`` (1 is perfect).
+        time_fit: time-domain fit 1 − ‖y − ŷ‖₂ / ‖y‖₂ of the model's simulated response to
+            the excitation trials against the measured output increments.
+        freqs_hz: (F,) the fitted frequencies, Hz.
+        frf: (F,) the estimated frequency response H at ``freqs_hz``.
+        impulse_response: (p,) the estimated h(k), k = 0..p−1.
+        joint: the identified channel.
+    """
+
+    model: signal.dlti
+    fit: float
+    time_fit: float
+    freqs_hz: np.ndarray
+    frf: np.ndarray
+    impulse_response: np.ndarray
+    joint: int
+
+    def model_frf(self, f_hz: np.ndarray | None = None) -> np.ndarray:
+        """The fitted model's frequency response at ``f_hz`` (default: ``freqs_hz``)."""
+        f = self.freqs_hz if f_hz is None else np.asarray(f_hz, dtype=float)
+        z = np.exp(2j * np.pi * f * self.model.dt)
+        return np.polyval(self.model.num, z) / np.polyval(self.model.den, z)
+
+
+def closed_loop_model(
+    env: Any,
+    joint: int = 0,
+    order: int = 2,
+    *,
+    excitation: str = "multisine",
+    amplitude: float | None = None,
+    band_hz: float | None = None,
+    trials: int = 3,
+    seed: int | None = 0,
+    iterations: int = 30,
+) -> ClosedLoopModel:
+    """Identify the sampled closed loop of one channel of ``env`` (see the module docstring).
+
+    Args:
+        env: an env of the trial contract (``reset``/``step``, ``info["output"]``,
+            ``info["dt"]``); it runs ``trials + 1`` trials.
+        joint: the channel (column) to excite and identify.
+        order: model order n (number of poles), 1 ≤ n ≤ p/4.
+        excitation: ``"multisine"`` (equal amplitudes on the DFT bins k/(p·dt) ≤ band_hz,
+            phases uniform random, new phases every trial) or ``"chirp"`` (linear sweep from
+            1/(p·dt) to band_hz over the trial, the same every trial).
+        amplitude: RMS of the excitation in command units; default 1 % of the channel's
+            command limit (``env.action_space.high``).
+        band_hz: highest excited frequency, Hz; default and maximum the Nyquist frequency.
+        trials: number of excitation trials (more average out measurement noise).
+        seed: seeds the env's first reset and the multisine phases (``None``: the env keeps
+            its random stream and the phases are drawn fresh).
+        iterations: maximum Sanathanan–Koerner iterations.
+
+    Returns:
+        :class:`ClosedLoopModel` with the ``dlti`` and the fit quality.
+
+    Raises:
+        ValueError for a bad parameter or an excitation the env had to clip;
+        RuntimeError when an identification trial diverged.
+    """
+    if excitation not in _EXCITATIONS:
+        raise ValueError(f"excitation must be one of {_EXCITATIONS}, got {excitation!r}")
+    for name, value, low in (("trials", trials, 1), ("iterations", iterations, 1)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+            raise ValueError(f"{name} must be an integer ≥ {low}, got {value!r}")
+
+    _, info = env.reset(seed=seed)
+    dt = float(info["dt"])
+    shape = env.action_space.shape
+    p, n = shape
+    if isinstance(joint, bool) or not isinstance(joint, (int, np.integer)) or not 0 <= joint < n:
+        raise ValueError(f"joint must be an integer channel 0..{n - 1}, got {joint!r}")
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not (
+        1 <= order <= p // 4
+    ):
+        raise ValueError(f"order must be an integer 1..{p // 4} (p = {p} samples), got {order!r}")
+    nyquist = 0.5 / dt
+    band = nyquist if band_hz is None else float(band_hz)
+    resolution = 1.0 / (p * dt)
+    if not (np.isfinite(band) and resolution <= band <= nyquist):
+        raise ValueError(
+            f"band_hz must lie in [{resolution:g}, {nyquist:g}] Hz (one DFT bin to Nyquist), "
+            f"got {band_hz!r}"
+        )
+    if amplitude is None:
+        amplitude = 0.01 * float(env.action_space.high[0, joint])
+    if not (np.isscalar(amplitude) and np.isfinite(amplitude) and amplitude > 0):
+        raise ValueError(f"amplitude must be a positive finite number, got {amplitude!r}")
+
+    bins = np.arange(1, int(np.floor(band / resolution + 1e-9)) + 1)
+    bins = bins[bins < p / 2]  # the Nyquist bin of a real signal carries no phase
+    if bins.size < 2 * order:
+        raise ValueError(
+            f"band_hz = {band:g} Hz excites {bins.size} frequencies; order {order} needs "
+            f"at least {2 * order}"
+        )
+    rng = np.random.default_rng(seed)
+    baseline = _output(env, np.zeros(shape), "the zero-command baseline")
+    inputs, increments = [], []
+    for trial in range(trials):
+        u = _excitation(excitation, bins, p, dt, band, amplitude, rng)
+        command = np.zeros(shape)
+        command[:, joint] = u
+        env.reset()
+        y = _output(env, command, f"excitation trial {trial}")
+        inputs.append(u)
+        increments.append(y[:, joint] - baseline[:, joint])
+
+    regressor = np.vstack([toeplitz(u, np.zeros(p)) for u in inputs])
+    h = np.linalg.lstsq(regressor, np.concatenate(increments), rcond=None)[0]
+    freqs = bins * resolution
+    x = np.exp(-2j * np.pi * np.outer(freqs, np.arange(p)) * dt)
+    frf = x @ h
+    b, a = _sk_fit(frf, freqs * dt, order, iterations)
+    model = signal.dlti(b, a, dt=dt)
+    fitted = np.polyval(b, np.exp(2j * np.pi * freqs * dt)) / np.polyval(
+        a, np.exp(2j * np.pi * freqs * dt)
+    )
+    fit = 1.0 - np.linalg.norm(frf - fitted) / np.linalg.norm(frf)
+    lfilter_b = np.concatenate([np.zeros(a.size - b.size), b])
+    simulated = np.concatenate([signal.lfilter(lfilter_b, a, u) for u in inputs])
+    measured = np.concatenate(increments)
+    time_fit = 1.0 - np.linalg.norm(measured - simulated) / np.linalg.norm(measured)
+    return ClosedLoopModel(
+        model=model, fit=float(fit), time_fit=float(time_fit), freqs_hz=freqs, frf=frf,
+        impulse_response=h, joint=int(joint),
+    )
+
+
+def _output(env: Any, command: np.ndarray, what: str) -> np.ndarray:
+    _, _, _, _, info = env.step(command)
+    if info.get("clipped", 0):
+        raise ValueError(
+            f"{what}: the env clipped {info['clipped']} command samples; lower the amplitude"
+        )
+    if info.get("diverged", False):
+        raise RuntimeError(f"{what} diverged ({info.get('safety_stop') or 'error bound'})")
+    return np.asarray(info["output"], dtype=float)
+
+
+def _excitation(
+    kind: str, bins: np.ndarray, p: int, dt: float, band: float, amplitude: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """One trial's excitation (p,) with RMS ``amplitude``."""
+    k = np.arange(p)
+    if kind == "multisine":
+        phases = rng.uniform(0.0, 2.0 * np.pi, size=bins.size)
+        u = np.cos(2.0 * np.pi * np.outer(k, bins) / p + phases).sum(axis=1)
+    else:
+        t = k * dt
+        u = signal.chirp(t, f0=1.0 / (p * dt), t1=t[-1], f1=band, method="linear")
+    return amplitude * u / np.sqrt(np.mean(u**2))
+
+
+def _sk_fit(
+    frf: np.ndarray, normalized_f: np.ndarray, order: int, iterations: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Sanathanan–Koerner fit of B(z⁻¹)/A(z⁻¹) with B = Σ_{i=1..n} b_i z⁻ⁱ and
+    A = 1 + Σ a_i z⁻ⁱ; returns (num, den) in descending powers of z: ([b₁..b_n], [1, a₁..a_n])."""
+    powers = np.exp(-2j * np.pi * np.outer(normalized_f, np.arange(1, order + 1)))
+    design = np.hstack([-frf[:, None] * powers, powers])
+    weight = np.ones(frf.size)
+    theta = np.zeros(2 * order)
+    for _ in range(iterations):
+        rows = design / weight[:, None]
+        rhs = frf / weight
+        stacked = np.vstack([rows.real, rows.imag])
+        new = np.linalg.lstsq(stacked, np.concatenate([rhs.real, rhs.imag]), rcond=None)[0]
+        converged = np.allclose(new, theta, rtol=1e-12, atol=1e-14)
+        theta = new
+        if converged:
+            break
+        weight = np.abs(1.0 + powers @ theta[:order])
+    return theta[order:], np.concatenate([[1.0], theta[:order]])

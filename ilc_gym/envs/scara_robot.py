@@ -17,17 +17,23 @@ tool on the quill joint (their URDF masses × 9.81 m/s²; a payload is *not* com
 f an optional feedforward torque. The closed loop of a joint with inertia J is then
 Kp/(J s² + (Kd + b) s + Kp). Default gains:
 
-=========  ==========  ============  ======  =========================================
-joint      Kp          Kd            b       closed loop at home
-=========  ==========  ============  ======  =========================================
-shoulder   300 N·m/rad 39 N·m·s/rad  1.0     J = 1.055: poles −10.3, −27.6 rad/s, i.e.
-                                              z = 0.902, 0.759 at dt = 0.01 s (paper 000
-                                              eq. 12: 0.9007, 0.7583), DC gain 1
-elbow      2000        35            0.5     J = 0.155: ζ ≈ 0.96, 18 Hz, stiff enough that
-                                              the shoulder loop stays second order
-quill      4000 N/m    125 N·s/m     5.0     m = 1.1 kg: ζ ≈ 0.99, 9.6 Hz
-wrist      10          0.14          0.01    J = 5.3e−4: ζ ≈ 1.03, 22 Hz
-=========  ==========  ============  ======  =========================================
+=========  ===========  ============  =====  ============================================
+joint      Kp           Kd            b      closed loop at home
+=========  ===========  ============  =====  ============================================
+shoulder   300 N·m/rad  39 N·m·s/rad  1.0    J = 1.055 kg·m²: real poles −10.3, −27.6 rad/s,
+                                             z = 0.902, 0.759 at dt = 0.01 s (paper 000
+                                             eq. 12: 0.9007, 0.7583), ζ = 1.12, DC gain 1
+elbow      2000         35            0.5    J = 0.155: ζ = 1.01, ωn/2π = 18.1 Hz, stiff
+                                             so that the arm's reaction barely moves it
+quill      4000 N/m     125 N·s/m     5.0    m = 1.1 kg: ζ = 0.98, 9.6 Hz
+wrist      10           0.14          0.01   J = 5.3e−4: ζ = 1.03, 21.8 Hz
+=========  ===========  ============  =====  ============================================
+
+Identified through the env's own trials (:func:`ilc_gym.identify.closed_loop_model`, order
+2, default multisine), the sampled shoulder loop is G(z) = (0.01758 z + 0.00377) /
+(z² − 1.6910 z + 0.7126): poles 0.893 and 0.798, DC gain 0.989, learnable band 14.3 Hz for
+gain 1 and lead 5 (paper 000: 13.7 Hz from eq. 12, 15 Hz by experiment). With an elbow as
+soft as the shoulder (Kp = 300) the same fit gets complex poles and a 13.0 Hz band.
 
 Discrete stability of the PD computed once per physics step needs (Kd + b)·h/J < 2
 (checked at construction). Coulomb friction is pybullet's velocity motor with target

@@ -7,7 +7,9 @@
    ``getJointStates`` and one ``setJointMotorControlArray`` call and the PD arithmetic per
    physics step, plus the env's validation and bookkeeping once per trial.
 2. Trials per second of ``gymnasium.vector.AsyncVectorEnv`` with 2 worker processes against 1
-   (``autoreset_mode=SAME_STEP``: every vector step is one trial per worker, the reset included).
+   (``autoreset_mode=SAME_STEP``: every vector step is one trial per worker, the reset
+   included), next to the same ratio for 2 processes running bare ``stepSimulation`` loops:
+   on a shared machine that is the most the vector env can reach at that moment.
 
 The machine may be shared: the printed load average says how much; repeat the run to see the
 spread. Run:
@@ -18,6 +20,7 @@ spread. Run:
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import statistics
 import time
@@ -92,6 +95,32 @@ def vector_rate(workers: int, seconds: float) -> float:
     return steps * workers / elapsed
 
 
+def _bare_worker(seconds: float, queue) -> None:
+    client = pybullet.connect(pybullet.DIRECT)
+    pybullet.setTimeStep(0.001, physicsClientId=client)
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        for _ in range(1000):
+            pybullet.stepSimulation(physicsClientId=client)
+        steps += 1000
+    queue.put(steps / (time.perf_counter() - start))
+    pybullet.disconnect(physicsClientId=client)
+
+
+def bare_rate(workers: int, seconds: float) -> float:
+    """Total stepSimulation calls per second (empty world) of ``workers`` processes at once:
+    what the machine gives right now, the floor of the vector-env scaling."""
+    context = multiprocessing.get_context()
+    queue = context.Queue()
+    procs = [context.Process(target=_bare_worker, args=(seconds, queue)) for _ in range(workers)]
+    for proc in procs:
+        proc.start()
+    total = sum(queue.get() for _ in procs)
+    for proc in procs:
+        proc.join()
+    return total
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=30)
@@ -101,8 +130,14 @@ def main() -> None:
     step_versus_floor(args.repeats)
     one = vector_rate(1, args.seconds)
     two = vector_rate(2, args.seconds)
+    bare_one = bare_rate(1, args.seconds)
+    bare_two = bare_rate(2, args.seconds)
     print(f"AsyncVectorEnv 1 process:  {one:7.1f} trials/s")
     print(f"AsyncVectorEnv 2 processes: {two:7.1f} trials/s   ratio {two / one:4.2f}")
+    print(
+        f"bare stepSimulation, 2 processes vs 1 (what the machine gives now): "
+        f"ratio {bare_two / bare_one:4.2f}"
+    )
     print(f"load average after:  {os.getloadavg()[0]:.2f}")
 
 

@@ -58,8 +58,7 @@ def step_versus_floor(repeats: int) -> None:
     env.close()
     best, med = min(trial), statistics.median(trial)
     print(
-        f"env.step (p = 100, 1 kHz):       best {best * 1e3:7.2f} ms   median "
-        f"{med * 1e3:7.2f} ms"
+        f"env.step (p = 100, 1 kHz):       best {best * 1e3:7.2f} ms   median {med * 1e3:7.2f} ms"
     )
     print(
         f"1000 x stepSimulation:           best {min(floor) * 1e3:7.2f} ms   median "

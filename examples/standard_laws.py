@@ -32,8 +32,9 @@ def laws(model, injection: str) -> dict[str, object]:
     q = signal.dlti(*signal.butter(2, 0.6), dt=DT)  # Q: 30 Hz low-pass, applied forward+backward
     return {
         "Q/L, half inverse": QLFilterILC(q, dsp.inverse(model, gain=0.5), injection=injection),
-        "norm-optimal": NormOptimalILC(model, rho=0.0, lam=1e-3, method="riccati",
-                                       injection=injection),
+        "norm-optimal": NormOptimalILC(
+            model, rho=0.0, lam=1e-3, method="riccati", injection=injection
+        ),
         "gradient": GradientILC(model, step=1.0 / peak**2, injection=injection),
     }
 

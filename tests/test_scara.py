@@ -89,8 +89,12 @@ def test_output_sample_k_depends_on_command_samples_before_k(env):
 
 def test_same_seed_gives_bit_identical_trials():
     kwargs = dict(
-        joints=("shoulder", "elbow"), noise_std=1e-4, payload_kg=1.0, randomize=0.5,
-        coulomb_friction=[1.0, 0.5, 2.0, 0.01], initial_state_noise=1e-3,
+        joints=("shoulder", "elbow"),
+        noise_std=1e-4,
+        payload_kg=1.0,
+        randomize=0.5,
+        coulomb_friction=[1.0, 0.5, 2.0, 0.01],
+        initial_state_noise=1e-3,
     )
     a, b = gym.make("ILCScara-v0", **kwargs), gym.make("ILCScara-v0", **kwargs)
     rng = np.random.default_rng(0)
@@ -345,3 +349,13 @@ def test_pybullet_is_not_asked_for_the_shared_memory_server(monkeypatch):
     monkeypatch.setattr(pybullet, "connect", spy)
     ILCScaraEnv().close()
     assert modes == [pybullet.DIRECT]
+
+
+def test_connecting_prints_nothing_on_stdout(capfd):
+    import gymnasium as gym
+
+    capfd.readouterr()
+    env = gym.make("ILCScara-v0")
+    env.reset(seed=0)
+    env.close()
+    assert capfd.readouterr().out == ""

@@ -3,8 +3,10 @@
 Importing the package registers the environments with Gymnasium:
 
 - ``ILCLinear-v0``: linear plants (the papers' identified models or the user's own).
-- ``ILCLinearSchedule-v0``: one step = one trial of ``ILCLinear-v0`` with the action setting
-  the phase-lead law's gain and cutoff (the RL baseline, :mod:`ilc_gym.rl`).
+- ``ILCScara-v0``: a PyBullet SCARA manipulator (SEIKO TT3000-like) under joint PD feedback.
+- ``ILCLinearSchedule-v0``, ``ILCScaraSchedule-v0``: one step = one trial of ``ILCLinear-v0`` /
+  ``ILCScara-v0`` with the action setting a learning law's gain and cutoff, one episode = a
+  campaign (the RL baseline, :mod:`ilc_gym.rl`).
 """
 
 from gymnasium.envs.registration import register, registry
@@ -16,7 +18,9 @@ __version__ = "0.1.0"
 
 _ENVS = {
     "ILCLinear-v0": "ilc_gym.envs.linear:ILCLinearEnv",
+    "ILCScara-v0": "ilc_gym.envs.scara:ILCScaraEnv",
     "ILCLinearSchedule-v0": "ilc_gym.rl.schedule_env:ILCLinearScheduleEnv",
+    "ILCScaraSchedule-v0": "ilc_gym.rl.schedule_env:ILCScaraScheduleEnv",
 }
 
 for _env_id, _entry_point in _ENVS.items():

@@ -16,6 +16,7 @@ from ilc_gym.rl.schedule_env import (
 )
 from ilc_gym.rl.variations import (
     LinearTT3000Family,
+    ScaraFamily,
     Variation,
     default_family,
     held_out,
@@ -27,6 +28,7 @@ __all__ = [
     "ILCLinearScheduleEnv",
     "ILCScaraScheduleEnv",
     "LinearTT3000Family",
+    "ScaraFamily",
     "ScheduleEnv",
     "ScheduledPhaseLead",
     "Variation",

@@ -25,6 +25,11 @@ scaled to a peak of A degrees (all symmetric about T/2, starting and ending at r
 references are paper 000's ``"cosine"`` (a member of the training family, K = 1) and
 ``"multi-frequency"`` and paper 002's ``"harmonic"`` (neither symmetric about T/2: outside the
 training family).
+
+:class:`ScaraFamily` (for ``ILCScara-v0``, the shoulder learning): the shoulder's PD gain
+Kp scaled by κ, a payload at the tool and Coulomb friction on the shoulder, drawn per episode;
+references and noise as above. Its nominal model (what a designer knows) is the nominal robot's
+shoulder loop identified from its own trials.
 """
 
 from __future__ import annotations
@@ -32,15 +37,18 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+import gymnasium as gym
 import numpy as np
 from scipy import signal
 
 from ilc_gym import plants
+from ilc_gym.identify import closed_loop_model
 from ilc_gym.references import make_reference, sample_count
 
 __all__ = [
     "SPLITS",
     "LinearTT3000Family",
+    "ScaraFamily",
     "Variation",
     "VariationFamily",
     "default_family",
@@ -49,6 +57,8 @@ __all__ = [
 ]
 
 SPLITS = ("train", "test")
+TEST_REFERENCES = ("cosine", "multi-frequency", "harmonic")
+"""The held-out references of the test split (paper 000's two, paper 002's eq. 22)."""
 HELD_OUT_STREAM = 0x5EED_0E7A
 """Spawn key of the random stream of held-out variations (never used by training draws)."""
 
@@ -121,7 +131,70 @@ def perturbed_tt3000(
     return signal.dlti(num, den, dt=dt)
 
 
-class LinearTT3000Family:
+class _TaskFamily:
+    """What every family draws the same way: the reference (random raised cosines for training,
+    named references in turn for the test split) and the measurement noise ρ·max|r|.
+
+    Args:
+        noise_ratio: range of ρ (noise std / max|r|), log-uniform.
+        amplitude_deg: range of the training references' peak A, uniform, degrees.
+        harmonics: largest K of the training references (K uniform in 1..harmonics).
+        test_references: the held-out references of the ``"test"`` split.
+        duration: trial length T, s.
+        dt: sampling period, s.
+    """
+
+    def __init__(
+        self,
+        noise_ratio: tuple[float, float],
+        amplitude_deg: tuple[float, float],
+        harmonics: int,
+        test_references: tuple[str, ...],
+        duration: float,
+        dt: float,
+    ) -> None:
+        self.noise_ratio = _check_range(noise_ratio, "noise_ratio")
+        self.amplitude_deg = _check_range(amplitude_deg, "amplitude_deg")
+        if (
+            isinstance(harmonics, bool)
+            or not isinstance(harmonics, (int, np.integer))
+            or harmonics < 1
+        ):
+            raise ValueError(f"harmonics must be a positive integer, got {harmonics!r}")
+        self.harmonics = int(harmonics)
+        if not test_references:
+            raise ValueError("test_references must name at least one reference")
+        self.test_references = tuple(test_references)
+        self.duration = float(duration)
+        self.dt = float(dt)
+        self.p = sample_count(self.duration, self.dt)
+        for name in self.test_references:  # fail early on an unknown name
+            make_reference(name, duration=self.duration, dt=self.dt)
+
+    def _task(
+        self, rng: np.random.Generator, split: str, index: int | None
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        """(env kwargs, description) of the reference and the noise."""
+        if split == "train":
+            t = np.arange(self.p) * self.dt / self.duration
+            k = int(rng.integers(1, self.harmonics + 1))
+            m = np.arange(1, k + 1)
+            a = rng.normal(size=k) / m
+            shape = (a[None, :] * (1.0 - np.cos(2.0 * np.pi * m[None, :] * t[:, None]))).sum(1)
+            amplitude = rng.uniform(*self.amplitude_deg)
+            reference = np.deg2rad(amplitude) * shape / np.max(np.abs(shape))
+            name = f"raised-cosines(K={k}, peak={amplitude:.1f} deg)"
+        else:
+            if index is None:
+                index = int(rng.integers(len(self.test_references)))
+            name = self.test_references[index % len(self.test_references)]
+            reference = make_reference(name, duration=self.duration, dt=self.dt)[:, 0]
+        rho = _log_uniform(rng, self.noise_ratio)
+        noise = rho * float(np.max(np.abs(reference)))
+        return {"reference": reference, "noise_std": noise}, {"noise_ratio": rho, "reference": name}
+
+
+class LinearTT3000Family(_TaskFamily):
     """Variations of ``ILCLinear-v0`` around paper 000's eq. 12 (see the module docstring).
 
     Args:
@@ -130,11 +203,8 @@ class LinearTT3000Family:
         resonance_probability: probability of a flexible mode in an episode.
         resonance_hz: range of its frequency f_r = ω_r/2π, log-uniform, Hz.
         resonance_damping: range of its damping ratio ζ, log-uniform.
-        noise_ratio: range of ρ (noise std / max|r|), log-uniform.
-        amplitude_deg: range of the training references' peak A, uniform, degrees.
-        harmonics: largest K of the training references (K uniform in 1..harmonics).
-        test_references: the held-out references, used in turn by the ``"test"`` split.
-        duration: trial length T, s (p = T/0.01 samples).
+        noise_ratio, amplitude_deg, harmonics, test_references, duration: the task (reference
+            and noise, see :class:`_TaskFamily`); dt is eq. 12's 0.01 s.
     """
 
     def __init__(
@@ -148,9 +218,12 @@ class LinearTT3000Family:
         noise_ratio: tuple[float, float] = (1e-4, 3e-3),
         amplitude_deg: tuple[float, float] = (5.0, 20.0),
         harmonics: int = 4,
-        test_references: tuple[str, ...] = ("cosine", "multi-frequency", "harmonic"),
+        test_references: tuple[str, ...] = TEST_REFERENCES,
         duration: float = 1.0,
     ) -> None:
+        super().__init__(
+            noise_ratio, amplitude_deg, harmonics, test_references, duration, plants.TT3000_DT
+        )
         self.dc_gain_factor = _check_range(dc_gain_factor, "dc_gain_factor")
         self.pole_factor = _check_range(pole_factor, "pole_factor")
         if not 0.0 <= resonance_probability <= 1.0:
@@ -159,28 +232,11 @@ class LinearTT3000Family:
             )
         self.resonance_probability = float(resonance_probability)
         self.resonance_hz = _check_range(resonance_hz, "resonance_hz")
-        if self.resonance_hz[1] >= 0.5 / plants.TT3000_DT:
+        if self.resonance_hz[1] >= 0.5 / self.dt:
             raise ValueError(
                 f"resonance_hz must stay below the Nyquist frequency 50 Hz, got {resonance_hz!r}"
             )
         self.resonance_damping = _check_range(resonance_damping, "resonance_damping")
-        self.noise_ratio = _check_range(noise_ratio, "noise_ratio")
-        self.amplitude_deg = _check_range(amplitude_deg, "amplitude_deg")
-        if (
-            isinstance(harmonics, bool)
-            or not isinstance(harmonics, (int, np.integer))
-            or (harmonics < 1)
-        ):
-            raise ValueError(f"harmonics must be a positive integer, got {harmonics!r}")
-        self.harmonics = int(harmonics)
-        if not test_references:
-            raise ValueError("test_references must name at least one reference")
-        self.test_references = tuple(test_references)
-        self.duration = float(duration)
-        self.dt = plants.TT3000_DT
-        self.p = sample_count(self.duration, self.dt)
-        for name in self.test_references:  # fail early on an unknown name
-            make_reference(name, duration=self.duration, dt=self.dt)
 
     def nominal_plant(self) -> signal.dlti:
         """The model a designer knows: eq. 12 (:func:`ilc_gym.plants.tt3000`)."""
@@ -206,17 +262,6 @@ class LinearTT3000Family:
         resonant = description.get("resonance_hz") is not None
         return {"plant": "resonant" if resonant else "no resonance"}
 
-    def _random_reference(self, rng: np.random.Generator) -> tuple[np.ndarray, str]:
-        t = np.arange(self.p) * self.dt / self.duration
-        k = int(rng.integers(1, self.harmonics + 1))
-        m = np.arange(1, k + 1)
-        a = rng.normal(size=k) / m
-        shape = (a[None, :] * (1.0 - np.cos(2.0 * np.pi * m[None, :] * t[:, None]))).sum(axis=1)
-        amplitude = rng.uniform(*self.amplitude_deg)
-        peak = np.max(np.abs(shape))
-        reference = np.deg2rad(amplitude) * shape / peak
-        return reference, f"raised-cosines(K={k}, peak={amplitude:.1f} deg)"
-
     def sample(
         self, rng: np.random.Generator, split: str = "train", index: int | None = None
     ) -> Variation:
@@ -228,30 +273,122 @@ class LinearTT3000Family:
         resonant = bool(rng.uniform() < self.resonance_probability)
         f_r = _log_uniform(rng, self.resonance_hz) if resonant else None
         zeta = _log_uniform(rng, self.resonance_damping) if resonant else None
-        rho = _log_uniform(rng, self.noise_ratio)
-        if split == "train":
-            reference, ref_name = self._random_reference(rng)
-        else:
-            if index is None:
-                index = int(rng.integers(len(self.test_references)))
-            ref_name = self.test_references[index % len(self.test_references)]
-            reference = make_reference(ref_name, duration=self.duration, dt=self.dt)[:, 0]
+        kwargs, description = self._task(rng, split, index)
         plant = perturbed_tt3000(k, b, f_r, zeta if zeta is not None else 0.1)
-        noise = rho * float(np.max(np.abs(reference)))
         return Variation(
-            {"plant": plant, "reference": reference, "noise_std": noise},
+            {"plant": plant, "duration": self.duration, **kwargs},
             {
                 "dc_gain_factor": k,
                 "pole_factor": b,
                 "resonance_hz": f_r,
                 "resonance_damping": zeta,
-                "noise_ratio": rho,
-                "reference": ref_name,
+                **description,
             },
         )
 
 
-_DEFAULT_FAMILIES = {"ILCLinear-v0": LinearTT3000Family}
+class ScaraFamily(_TaskFamily):
+    """Variations of ``ILCScara-v0`` (the shoulder learns, the other joints hold home).
+
+    Per episode: the shoulder's proportional gain Kp = 300·κ N·m/rad (Kd kept at 39: the loop's
+    poles and damping move, like a retuned or worn drive), a payload of m kg at the tool (not
+    gravity-compensated, so an unknown load on the arm's inertia) and a Coulomb friction of c
+    N·m on the shoulder; the reference and noise as :class:`_TaskFamily` (on the shoulder).
+
+    Args:
+        kp_factor: range of κ, log-uniform.
+        payload_kg: range of m, uniform, kg.
+        shoulder_friction: range of c, uniform, N·m.
+        noise_ratio, amplitude_deg, harmonics, test_references, duration, dt: the task.
+    """
+
+    def __init__(
+        self,
+        *,
+        kp_factor: tuple[float, float] = (0.7, 1.4),
+        payload_kg: tuple[float, float] = (0.0, 2.0),
+        shoulder_friction: tuple[float, float] = (0.0, 2.0),
+        noise_ratio: tuple[float, float] = (1e-4, 3e-3),
+        amplitude_deg: tuple[float, float] = (5.0, 20.0),
+        harmonics: int = 4,
+        test_references: tuple[str, ...] = TEST_REFERENCES,
+        duration: float = 1.0,
+        dt: float = 0.01,
+    ) -> None:
+        super().__init__(noise_ratio, amplitude_deg, harmonics, test_references, duration, dt)
+        self.kp_factor = _check_range(kp_factor, "kp_factor")
+        self.payload_kg = _check_range(payload_kg, "payload_kg", positive=False)
+        self.shoulder_friction = _check_range(
+            shoulder_friction, "shoulder_friction", positive=False
+        )
+        if self.payload_kg[0] < 0 or self.shoulder_friction[0] < 0:
+            raise ValueError("payload_kg and shoulder_friction must be non-negative ranges")
+        self._nominal_plant: signal.dlti | None = None
+
+    def _base(self, kp_factor: float = 1.0) -> dict[str, Any]:
+        from ilc_gym.envs.scara_robot import DEFAULT_KP  # pybullet only when the robot is used
+
+        kp = list(DEFAULT_KP)
+        kp[0] *= kp_factor
+        return {"kp": kp, "duration": self.duration, "dt": self.dt}
+
+    def nominal_plant(self) -> signal.dlti:
+        """The model a designer knows: the nominal robot's shoulder loop identified by its
+        own trials (:func:`ilc_gym.identify.closed_loop_model`, order 2; computed once)."""
+        if self._nominal_plant is None:
+            env = gym.make("ILCScara-v0", **self._base(), disable_env_checker=True)
+            try:
+                self._nominal_plant = closed_loop_model(env, joint=0, order=2).model
+            finally:
+                env.close()
+        return self._nominal_plant
+
+    def nominal(self) -> Variation:
+        """The nominal robot (κ = 1, no payload, no friction), the paper's cosine, no noise."""
+        return Variation(
+            {**self._base(), "reference": "cosine"},
+            {
+                "kp_factor": 1.0,
+                "payload_kg": 0.0,
+                "shoulder_friction": 0.0,
+                "noise_ratio": 0.0,
+                "reference": "cosine",
+            },
+        )
+
+    @staticmethod
+    def categories(description: dict[str, Any]) -> dict[str, str]:
+        """Breakdown groups: ``payload`` = light (< 1 kg) / heavy (≥ 1 kg)."""
+        heavy = description.get("payload_kg", 0.0) >= 1.0
+        return {"payload": "heavy (>= 1 kg)" if heavy else "light (< 1 kg)"}
+
+    def sample(
+        self, rng: np.random.Generator, split: str = "train", index: int | None = None
+    ) -> Variation:
+        """One variation for ``split`` drawn from ``rng`` (``index``: as
+        :meth:`LinearTT3000Family.sample`)."""
+        _check_split(split)
+        kappa = _log_uniform(rng, self.kp_factor)
+        payload = float(rng.uniform(*self.payload_kg))
+        friction = float(rng.uniform(*self.shoulder_friction))
+        kwargs, description = self._task(rng, split, index)
+        return Variation(
+            {
+                **self._base(kappa),
+                "payload_kg": payload,
+                "coulomb_friction": [friction, 0.0, 0.0, 0.0],
+                **kwargs,
+            },
+            {
+                "kp_factor": kappa,
+                "payload_kg": payload,
+                "shoulder_friction": friction,
+                **description,
+            },
+        )
+
+
+_DEFAULT_FAMILIES = {"ILCLinear-v0": LinearTT3000Family, "ILCScara-v0": ScaraFamily}
 
 
 def default_family(base_env: str) -> VariationFamily | None:

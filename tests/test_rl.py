@@ -212,9 +212,11 @@ def short_run(tmp_path_factory):
 def test_short_ppo_run_beats_the_random_policy_on_held_out_variations(short_run):
     """Mean paired score difference on 12 held-out variations > 0.1 decade.
 
-    Measured on this machine: 0.25–0.29 (seeds 0 and 1, two PPO settings) with a paired
-    standard error of 0.07; 0.1 decade (26 % lower RMS over the campaign) leaves ~2 standard
-    errors of room for numerical differences between machines."""
+    Measured on this machine with these settings: 0.24, 0.25 and 0.29 for training seeds 0, 1
+    and 2, paired standard errors 0.04–0.05. The bar of 0.1 decade (a 21 % lower RMS on
+    average over the campaign) sits more than 3 standard errors below each, so numerical
+    differences between machines (torch kernels, BLAS) cannot flip it, while a policy that did
+    not learn the action range (the random one scores 0 by definition here) fails it."""
     result, _ = short_run
     assert not result.interrupted and result.timesteps >= 3072
     model = load_model(result.model)

@@ -215,8 +215,8 @@ def test_short_ppo_run_beats_the_random_policy_on_held_out_variations(short_run)
     Measured on this machine with these settings: 0.24, 0.25 and 0.29 for training seeds 0, 1
     and 2, paired standard errors 0.04–0.05. The bar of 0.1 decade (a 21 % lower RMS on
     average over the campaign) sits more than 3 standard errors below each, so numerical
-    differences between machines (torch kernels, BLAS) cannot flip it, while a policy that did
-    not learn the action range (the random one scores 0 by definition here) fails it."""
+    differences between machines (torch kernels, BLAS) cannot flip it, while a policy no better
+    than the random one (a difference near 0) fails it."""
     result, _ = short_run
     assert not result.interrupted and result.timesteps >= 3072
     model = load_model(result.model)

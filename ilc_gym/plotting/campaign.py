@@ -11,31 +11,64 @@ from ilc_gym.plotting._figure import new_figure
 from ilc_gym.trial import History
 
 
+def stacked_rms(runs: Sequence[History], length: int | None = None) -> np.ndarray:
+    """The RMS of several campaigns (e.g. one per seed) as one (runs, length) array.
+
+    ``length`` defaults to the longest run. A run that is shorter because its last trial
+    diverged (``run_campaign`` stops there) holds that last RMS to the end: it stays at its
+    diverged level. A run that is shorter for another reason (interrupted) is NaN-padded.
+    """
+    runs = list(runs)
+    if not runs:
+        raise ValueError("stacked_rms needs at least one history")
+    length = max(h.trials for h in runs) if length is None else int(length)
+    out = np.full((len(runs), length), np.nan)
+    for i, h in enumerate(runs):
+        k = min(h.trials, length)
+        out[i, :k] = h.rms[:k]
+        if 0 < k < length and bool(h.diverged[k - 1]):
+            out[i, k:] = h.rms[k - 1]
+    return out
+
+
 def plot_rms(
     histories: Mapping[str, History | Sequence[History]],
     *,
     degrees: bool = True,
     title: str | None = None,
+    ax=None,
 ) -> Figure:
     """RMS error against trial, log scale, one line per label.
 
     Each value is one history or several (one per seed): the line is their median and the
-    shaded band spans min to max. ``degrees`` converts radians to degrees for the label only.
+    shaded band spans min to max (runs of different lengths are aligned by
+    :func:`stacked_rms`; trials no run reached are left out). ``degrees`` converts radians to
+    degrees for the label only. ``ax``: draw into this Axes (its figure is returned) instead
+    of a new figure.
     """
-    fig = new_figure()
-    ax = fig.add_subplot()
+    if ax is None:
+        fig = new_figure()
+        ax = fig.add_subplot()
+    else:
+        fig = ax.figure
     scale = np.rad2deg(1.0) if degrees else 1.0
     for label, runs in histories.items():
         runs = [runs] if isinstance(runs, History) else list(runs)
-        if not runs:
+        if not runs or max(h.trials for h in runs) == 0:
             continue
-        length = min(h.trials for h in runs)
-        rms = np.stack([h.rms[:length] for h in runs]) * scale
-        trials = np.arange(length)
-        (line,) = ax.semilogy(trials, np.median(rms, axis=0), lw=1.5, label=label)
+        rms = stacked_rms(runs) * scale
+        reached = np.flatnonzero(np.any(np.isfinite(rms), axis=0))
+        rms = rms[:, : reached[-1] + 1]
+        trials = np.arange(rms.shape[1])
+        (line,) = ax.semilogy(trials, np.nanmedian(rms, axis=0), lw=1.5, label=label)
         if len(runs) > 1:
             ax.fill_between(
-                trials, rms.min(axis=0), rms.max(axis=0), color=line.get_color(), alpha=0.2, lw=0
+                trials,
+                np.nanmin(rms, axis=0),
+                np.nanmax(rms, axis=0),
+                color=line.get_color(),
+                alpha=0.2,
+                lw=0,
             )
     ax.set_xlabel("trial")
     ax.set_ylabel("RMS error (deg)" if degrees else "RMS error")

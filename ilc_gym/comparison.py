@@ -1,0 +1,403 @@
+"""Agent comparison: several learning laws on one env, several seeds each, one summary.
+
+:func:`compare` runs every selected agent of :mod:`ilc_gym.agents.catalogue` (its paper's
+defaults for the env, plus overrides) for ``trials`` trials on ``seeds`` seeds and returns a
+:class:`Comparison`, which writes ``rms.png``, ``summary.csv``, ``summary.json`` and one
+``history_<agent>_seed<s>.npz`` per campaign, and formats the summary as a table.
+
+Seeds differ through the env's measurement noise: unless the caller sets ``noise_std``,
+:data:`DEFAULT_NOISE_STD` (Gaussian, standard deviation 2·10⁻⁵ rad ≈ 0.001°, an encoder-like
+level) is added to every measured output, drawn from the env's ``np_random`` seeded by the
+seed of the campaign (seeds 0, 1, …, S − 1).
+
+Summary of one agent (RMS in the env's units, rad for the papers' joints):
+
+- ``initial_rms``, ``final_rms``, ``best_rms``, ``best_trial``, ``trials_to_10pct``: read off
+  the *median curve*, the per-trial median over seeds of the RMS (the line of ``rms.png``;
+  see :func:`ilc_gym.plotting.campaign.stacked_rms` for runs of different lengths).
+  ``trials_to_10pct`` is the first trial whose RMS is ≤ 10 % of trial 0's (``None``: never).
+- ``divergence_onset``: the earliest over seeds of ``History.divergence_onset`` (the first
+  trial whose RMS exceeds twice the running minimum, or the env reported divergence);
+  ``diverged_seeds``: how many seeds have one.
+- ``hf_energy``: median over seeds of the energy of the final command above ``hf_hz``,
+  :func:`high_frequency_energy` (default ``hf_hz`` = Nyquist/4: 12.5 Hz at dt = 0.01 s).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from scipy import signal
+
+from ilc_gym.agents import catalogue
+from ilc_gym.plotting.campaign import plot_rms, stacked_rms
+from ilc_gym.trial import History, run_campaign
+
+__all__ = [
+    "DEFAULT_NOISE_STD",
+    "SUMMARY_FIELDS",
+    "AgentRuns",
+    "Comparison",
+    "compare",
+    "high_frequency_energy",
+    "summarize",
+    "task_from_env",
+    "trials_to_fraction",
+]
+
+DEFAULT_NOISE_STD = 2e-5
+"""Measurement-noise standard deviation (rad) that :func:`compare` adds unless told otherwise."""
+
+SUMMARY_FIELDS = (
+    "agent",
+    "seeds",
+    "trials",
+    "initial_rms",
+    "final_rms",
+    "best_rms",
+    "best_trial",
+    "trials_to_10pct",
+    "divergence_onset",
+    "diverged_seeds",
+    "hf_energy",
+)
+"""Columns of ``summary.csv`` (and keys of each agent's summary in ``summary.json``)."""
+
+
+def high_frequency_energy(command: np.ndarray, dt: float, above_hz: float) -> float:
+    """Energy ∫ u_hf(t)² dt (command unit² · s, summed over channels) of the part u_hf of a
+    trial's ``command`` (p, n) above ``above_hz``.
+
+    u_hf keeps the DFT bins of the p-sample trial with frequency f_k = k/(p·dt) > ``above_hz``;
+    by Parseval its energy is dt/p · Σ_{|f_k| > above_hz} |U_k|² over the two-sided spectrum.
+    """
+    u = np.asarray(command, dtype=float)
+    if u.ndim == 1:
+        u = u[:, None]
+    p = u.shape[0]
+    spectrum = np.fft.rfft(u, axis=0)
+    freqs = np.fft.rfftfreq(p, dt)
+    weight = np.full(freqs.shape, 2.0)  # each positive bin stands for ±f
+    weight[0] = 1.0
+    if p % 2 == 0:
+        weight[-1] = 1.0  # the Nyquist bin is its own mirror
+    keep = freqs > above_hz
+    return float(dt / p * np.sum(weight[keep, None] * np.abs(spectrum[keep]) ** 2))
+
+
+def trials_to_fraction(rms: np.ndarray, fraction: float = 0.1) -> int | None:
+    """First trial whose RMS is ≤ ``fraction`` × the RMS of trial 0 (``None``: never)."""
+    rms = np.asarray(rms, dtype=float)
+    if rms.size == 0:
+        return None
+    hits = np.flatnonzero(rms <= fraction * rms[0])
+    return int(hits[0]) if hits.size else None
+
+
+@dataclass
+class AgentRuns:
+    """The campaigns of one agent: its constructor arguments and one history per seed."""
+
+    name: str
+    parameters: dict[str, Any]
+    seeds: list[int] = field(default_factory=list)
+    histories: list[History] = field(default_factory=list)
+
+
+def summarize(runs: AgentRuns, hf_hz: float) -> dict[str, Any]:
+    """The summary of one agent (see the module docstring for every field)."""
+    if not runs.histories:
+        raise ValueError(f"agent {runs.name!r} has no finished campaign")
+    matrix = stacked_rms(runs.histories)
+    reached = np.flatnonzero(np.any(np.isfinite(matrix), axis=0))
+    curve = np.nanmedian(matrix[:, : reached[-1] + 1], axis=0)
+    best = int(np.argmin(curve))
+    onsets = [h.divergence_onset for h in runs.histories]
+    flagged = [o for o in onsets if o is not None]
+    energies = [
+        high_frequency_energy(h.commands[-1], h.dt, hf_hz) for h in runs.histories if h.trials
+    ]
+    return {
+        "agent": runs.name,
+        "seeds": len(runs.histories),
+        "trials": int(curve.size),
+        "initial_rms": float(curve[0]),
+        "final_rms": float(curve[-1]),
+        "best_rms": float(curve[best]),
+        "best_trial": best,
+        "trials_to_10pct": trials_to_fraction(curve, 0.1),
+        "divergence_onset": min(flagged) if flagged else None,
+        "diverged_seeds": len(flagged),
+        "hf_energy": float(np.median(energies)),
+    }
+
+
+def _model_of(discrete: Any) -> signal.dlti:
+    """A ``plants.DiscreteModel`` (lfilter coefficients of equal length) as a scipy dlti."""
+    b = np.trim_zeros(np.asarray(discrete.b, dtype=float), "f")
+    return signal.dlti(b if b.size else np.zeros(1), discrete.a, dt=discrete.dt)
+
+
+def task_from_env(env: gym.Env) -> catalogue.Task:
+    """The :class:`~ilc_gym.agents.catalogue.Task` of an env (resets it once, unseeded).
+
+    ``ILCLinear-v0``: the nominal models are the env's own plants (the input-to-output models
+    for ``injection="input"``); the set-up is ``"paper-000"`` when every channel is
+    ``tt3000`` and ``"paper-002"`` when every channel is a CRS465 joint at dt = 1 ms, with
+    ``injection="reference"``.
+    """
+    base = env.unwrapped
+    _, info = env.reset()
+    reference = np.asarray(info["reference"])
+    p, n = reference.shape
+    dt = float(info["dt"])
+    names = [re.sub(r"\[\d+\]$", "", str(name)) for name in info.get("joint_names", [])]
+    injection = getattr(base, "injection", "reference")
+    models = None
+    if hasattr(base, "models"):
+        models = [
+            _model_of(m) for m in (base.input_models if injection == "input" else base.models)
+        ]
+    plant_names = names if len(names) == n else None
+    setup = None
+    if injection == "reference" and plant_names is not None:
+        if all(name == "tt3000" for name in plant_names) and math.isclose(dt, 0.01):
+            setup = "paper-000"
+        elif all(re.fullmatch(r"crs465-j[1-6]", name) for name in plant_names) and math.isclose(
+            dt, 0.001
+        ):
+            setup = "paper-002"
+    return catalogue.Task(dt, p, n, setup=setup, plant_names=plant_names, models=models)
+
+
+@dataclass
+class Comparison:
+    """Everything one :func:`compare` call ran; ``write`` puts it on disk, ``table`` prints."""
+
+    env_id: str
+    env_kwargs: dict[str, Any]
+    trials: int
+    seeds: list[int]
+    hf_hz: float
+    dt: float
+    runs: dict[str, AgentRuns]
+    interrupted: bool = False
+
+    def summary(self) -> list[dict[str, Any]]:
+        """One summary per agent that finished at least one campaign, in run order."""
+        return [summarize(r, self.hf_hz) for r in self.runs.values() if r.histories]
+
+    def write(self, out: str | Path) -> dict[str, Path]:
+        """Write ``rms.png``, ``summary.csv``, ``summary.json`` and the histories to ``out``."""
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        rows = self.summary()
+        written: dict[str, Path] = {}
+        done = {name: r.histories for name, r in self.runs.items() if r.histories}
+        fig = plot_rms(done, title=f"{self.env_id}: median and range over {len(self.seeds)} seeds")
+        written["rms.png"] = out / "rms.png"
+        fig.savefig(written["rms.png"], dpi=100)
+        written["summary.csv"] = out / "summary.csv"
+        with written["summary.csv"].open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=SUMMARY_FIELDS)
+            writer.writeheader()
+            for row in rows:
+                writer.writerow({k: ("" if v is None else v) for k, v in row.items()})
+        document = {
+            "env_id": self.env_id,
+            "env_kwargs": self.env_kwargs,
+            "trials": self.trials,
+            "seeds": self.seeds,
+            "dt": self.dt,
+            "hf_hz": self.hf_hz,
+            "interrupted": self.interrupted,
+            "units": {"rms": "env units (rad)", "hf_energy": "command unit^2 s"},
+            "agents": [
+                {
+                    **row,
+                    "parameters": self.runs[row["agent"]].parameters,
+                    "per_seed": [
+                        {
+                            "seed": s,
+                            "trials": h.trials,
+                            "initial_rms": float(h.rms[0]),
+                            "final_rms": float(h.rms[-1]),
+                            "best_rms": float(np.min(h.rms)),
+                            "divergence_onset": h.divergence_onset,
+                            "interrupted": h.interrupted,
+                        }
+                        for s, h in zip(
+                            self.runs[row["agent"]].seeds,
+                            self.runs[row["agent"]].histories,
+                            strict=True,
+                        )
+                    ],
+                }
+                for row in rows
+            ],
+        }
+        written["summary.json"] = out / "summary.json"
+        written["summary.json"].write_text(json.dumps(document, indent=2, default=_jsonable))
+        for name, r in self.runs.items():
+            for s, h in zip(r.seeds, r.histories, strict=True):
+                key = f"history_{name}_seed{s}.npz"
+                written[key] = h.save(out / key)
+        return written
+
+    def table(self) -> str:
+        """The summary as a fixed-width text table, RMS in degrees."""
+        header = (
+            "agent",
+            "initial°",
+            "final°",
+            "best°",
+            "best@",
+            "to10%",
+            "diverged@",
+            "HF energy",
+        )
+        lines = []
+        for row in self.summary():
+            diverged = row["divergence_onset"]
+            lines.append(
+                (
+                    row["agent"],
+                    f"{np.rad2deg(row['initial_rms']):.4g}",
+                    f"{np.rad2deg(row['final_rms']):.4g}",
+                    f"{np.rad2deg(row['best_rms']):.4g}",
+                    str(row["best_trial"]),
+                    "-" if row["trials_to_10pct"] is None else str(row["trials_to_10pct"]),
+                    "-"
+                    if diverged is None
+                    else f"{diverged} ({row['diverged_seeds']}/{row['seeds']})",
+                    f"{row['hf_energy']:.3g}",
+                )
+            )
+        widths = [max(len(r[i]) for r in (header, *lines)) for i in range(len(header))]
+
+        def fmt(cells: Sequence[str]) -> str:
+            return "  ".join(
+                c.ljust(w) if i == 0 else c.rjust(w)
+                for i, (c, w) in enumerate(zip(cells, widths, strict=True))
+            )
+
+        rule = "  ".join("-" * w for w in widths)
+        return "\n".join([fmt(header), rule, *(fmt(r) for r in lines)])
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return repr(value)
+
+
+def compare(
+    env_id: str,
+    agents: Sequence[str] | None = None,
+    *,
+    trials: int,
+    seeds: int = 1,
+    env_kwargs: Mapping[str, Any] | None = None,
+    overrides: Mapping[str, Mapping[str, Any]] | None = None,
+    hf_hz: float | None = None,
+    progress: bool = False,
+) -> Comparison:
+    """Run ``agents`` (catalogue names; default all) on ``env_id`` for ``trials`` trials on
+    seeds 0..``seeds``−1 and return the :class:`Comparison`.
+
+    ``env_kwargs`` go to ``gymnasium.make`` (``noise_std`` defaults to
+    :data:`DEFAULT_NOISE_STD`); ``overrides`` maps an agent name to constructor arguments that
+    replace its defaults. A Ctrl-C ends the comparison early: the campaigns (and the trials of
+    the campaign) that finished are kept and ``interrupted`` is set.
+
+    Raises ``ValueError`` for an unknown env id, agent or parameter, bad env arguments or a
+    value a law rejects — all before the first trial runs.
+    """
+    if env_id not in gym.registry:
+        known = ", ".join(sorted(k for k in gym.registry if k.startswith("ILC")))
+        raise ValueError(f"unknown env {env_id!r}; ilc-gym envs: {known}")
+    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
+        raise ValueError(f"trials must be a positive integer, got {trials!r}")
+    if isinstance(seeds, bool) or not isinstance(seeds, (int, np.integer)) or seeds < 1:
+        raise ValueError(f"seeds must be a positive integer, got {seeds!r}")
+    names = catalogue.agent_names() if agents is None else list(agents)
+    if not names:
+        raise ValueError("no agents selected")
+    overrides = {k: dict(v) for k, v in (overrides or {}).items()}
+    for name in names:
+        catalogue.check_overrides(name, {})  # unknown agent names first
+    for name, params in overrides.items():
+        if name not in names:
+            raise ValueError(f"parameters given for agent {name!r}, which is not selected")
+        catalogue.check_overrides(name, params)
+    kwargs = {"noise_std": DEFAULT_NOISE_STD, **dict(env_kwargs or {})}
+    try:
+        env = gym.make(env_id, **kwargs)
+    except TypeError as exc:  # an unknown keyword argument of the env
+        raise ValueError(f"bad env argument for {env_id}: {exc}") from None
+    try:
+        task = task_from_env(env)
+        hf = task.nyquist_hz / 4 if hf_hz is None else float(hf_hz)
+        if not (0 <= hf < task.nyquist_hz):
+            raise ValueError(f"hf_hz must be in [0, {task.nyquist_hz:g}) Hz, got {hf_hz!r}")
+        runs: dict[str, AgentRuns] = {}
+        for name in names:  # build every agent once up front: bad values fail before trials
+            params = catalogue.default_parameters(name, task, overrides.get(name))
+            agent = catalogue.build_agent(name, params)
+            agent.reset(np.zeros((task.p, task.n)), task.dt)
+            runs[name] = AgentRuns(name, params)
+        result = Comparison(env_id, kwargs, int(trials), list(range(seeds)), hf, task.dt, runs)
+        _run_all(env, result, progress)
+    finally:
+        env.close()
+    return result
+
+
+def _run_all(env: gym.Env, result: Comparison, progress: bool) -> None:
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(result.runs) * len(result.seeds), desc="campaigns", unit="run")
+    try:
+        for name, runs in result.runs.items():
+            for seed in result.seeds:
+                agent = catalogue.build_agent(name, runs.parameters)
+                history = run_campaign(
+                    env,
+                    agent,
+                    result.trials,
+                    seed=seed,
+                    progress=progress,
+                    interruptible=True,
+                    metadata={
+                        "agent": f"{name} seed {seed}",
+                        "env_id": result.env_id,
+                        "parameters": runs.parameters,
+                        "seed": seed,
+                    },
+                )
+                if history.trials:
+                    runs.seeds.append(seed)
+                    runs.histories.append(history)
+                if bar is not None:
+                    bar.update(1)
+                if history.interrupted:
+                    result.interrupted = True
+                    return
+    except KeyboardInterrupt:
+        result.interrupted = True
+    finally:
+        if bar is not None:
+            bar.close()

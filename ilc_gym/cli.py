@@ -18,7 +18,11 @@ from collections.abc import Sequence
 __all__ = ["build_parser", "main"]
 
 # modules whose register(subparsers) adds subcommands, in the order `--help` lists them
-_COMMAND_MODULES = ("ilc_gym.commands.demo",)
+_COMMAND_MODULES = (
+    "ilc_gym.commands.compare",
+    "ilc_gym.commands.bandwidth",
+    "ilc_gym.commands.demo",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

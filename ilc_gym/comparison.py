@@ -345,7 +345,8 @@ def compare(
     try:
         env = gym.make(env_id, **kwargs)
     except TypeError as exc:  # an unknown keyword argument of the env
-        raise ValueError(f"bad env argument for {env_id}: {exc}") from None
+        message = str(exc).split(" was raised from the environment creator")[0]
+        raise ValueError(f"bad env argument for {env_id}: {message}") from None
     try:
         task = task_from_env(env)
         hf = task.nyquist_hz / 4 if hf_hz is None else float(hf_hz)

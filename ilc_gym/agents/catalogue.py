@@ -247,9 +247,7 @@ def _entry(name: str) -> AgentEntry:
     try:
         return CATALOGUE[name]
     except KeyError:
-        raise ValueError(
-            f"unknown agent {name!r}; known agents: {', '.join(CATALOGUE)}"
-        ) from None
+        raise ValueError(f"unknown agent {name!r}; known agents: {', '.join(CATALOGUE)}") from None
 
 
 def check_overrides(name: str, overrides: Mapping[str, Any]) -> None:

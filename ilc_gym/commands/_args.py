@@ -1,0 +1,54 @@
+"""Parsing of the ``key=value`` arguments shared by the subcommands.
+
+Values are Python literals (``ast.literal_eval``: numbers, lists, tuples, ``None``, booleans,
+quoted strings); anything that is not a literal is kept as the plain string, so
+``band_mapping=hz`` and ``band_mapping='hz'`` are the same.
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+from collections.abc import Iterable
+from typing import Any
+
+__all__ = ["parse_agent_sets", "parse_assignment", "parse_literal", "split_names"]
+
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def parse_literal(text: str) -> Any:
+    """``text`` as a Python literal, or the string itself when it is not one."""
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError, TypeError, MemoryError, RecursionError):
+        return text
+
+
+def parse_assignment(text: str, option: str) -> tuple[str, Any]:
+    """``key=value`` → (key, literal value); ``ValueError`` names ``option`` when malformed."""
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or not _IDENTIFIER.fullmatch(key) or not value.strip():
+        raise ValueError(f"{option} expects key=value, got {text!r}")
+    return key, parse_literal(value.strip())
+
+
+def parse_agent_sets(items: Iterable[str]) -> dict[str, dict[str, Any]]:
+    """``agent.param=value`` items → {agent: {param: value}} (``ValueError`` when malformed)."""
+    out: dict[str, dict[str, Any]] = {}
+    for item in items:
+        target, sep, value = item.partition("=")
+        agent, dot, param = target.strip().rpartition(".")
+        if not sep or not dot or not agent or not _IDENTIFIER.fullmatch(param) or not value.strip():
+            raise ValueError(f"--set expects agent.param=value, got {item!r}")
+        out.setdefault(agent, {})[param] = parse_literal(value.strip())
+    return out
+
+
+def split_names(text: str, option: str) -> list[str]:
+    """A comma-separated list of names (no empty names)."""
+    names = [name.strip() for name in text.split(",")]
+    if not names or any(not name for name in names):
+        raise ValueError(f"{option} expects comma-separated names, got {text!r}")
+    return names

@@ -1,0 +1,109 @@
+"""``ilc-gym bandwidth``: the learnable band of a plant for a gain and lead, or of an agent.
+
+Prints the learnable bandwidth (paper 000 eq. 6: the band from DC where
+|1 − γ z^l G| < 1) and the utmost learnable bandwidth (paper 002 eq. 7: where the phase of
+z^l G leaves ±90°, the band some small gain could learn), and writes the contraction curve
+(paper 000 Fig. 6) with :func:`ilc_gym.plotting.plot_contraction`. With ``--agent`` the
+learning operator is that catalogue agent (its defaults for ``ILCLinear-v0`` on the plant,
+plus ``--set``) and the band is :func:`~ilc_gym.agents.catalogue.band_edge`, the upper edge of
+the band where |1 − L G| < 1 (D-type laws cannot learn DC, so their band does not start there).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from ilc_gym import analysis, plants
+from ilc_gym.agents import catalogue
+from ilc_gym.commands._args import parse_agent_sets
+from ilc_gym.comparison import task_from_env
+from ilc_gym.plotting import plot_contraction
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "bandwidth",
+        help="learnable bandwidth of a plant for a gain and lead (or of an agent)",
+        description=(
+            "Learnable bandwidth |1 - gain z^lead G| < 1 (paper 000 eq. 6) and utmost "
+            "learnable bandwidth (paper 002 eq. 7) of a named plant; writes the contraction "
+            f"plot. Plants: {', '.join(sorted(plants.NAMED_PLANTS))}."
+        ),
+    )
+    parser.add_argument("--plant", default="tt3000", help="named plant (default tt3000)")
+    parser.add_argument("--gain", type=float, default=1.0, help="learning gain (default 1)")
+    parser.add_argument("--lead", type=int, default=5, help="lead, samples (default 5)")
+    parser.add_argument("--dt", type=float, help="sampling period, s (default: the plant's)")
+    parser.add_argument("--agent", help="a catalogue agent as the learning operator instead")
+    parser.add_argument(
+        "--set",
+        dest="sets",
+        action="append",
+        default=[],
+        metavar="AGENT.PARAM=VALUE",
+        help="override a parameter of --agent; repeatable",
+    )
+    parser.add_argument("--out", help="plot file (default results/bandwidth-<plant>.png)")
+    parser.set_defaults(func=run, command_parser=parser)
+
+
+def lead_operator(lead: int, dt: float):
+    """The lead z^l as a compensator callable f_hz -> e^{j2πf·dt·l}."""
+    return lambda f: np.exp(2j * np.pi * np.asarray(f, dtype=float) * dt * lead)
+
+
+def report(
+    model: Any, dt: float, *, gain: float, lead: int, agent: Any = None
+) -> tuple[float, float]:
+    """(learnable bandwidth, utmost learnable bandwidth), Hz, of gain·z^lead or of ``agent``."""
+    if agent is not None:
+        return (
+            catalogue.band_edge(model, agent, dt),
+            analysis.utmost_learnable_bandwidth(model, compensator=agent, dt=dt),
+        )
+    return (
+        analysis.learnable_bandwidth(model, gain=gain, lead=lead, dt=dt),
+        analysis.utmost_learnable_bandwidth(model, compensator=lead_operator(lead, dt), dt=dt),
+    )
+
+
+def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    if args.lead < 0:
+        parser.error(f"--lead must be a non-negative number of samples, got {args.lead}")
+    try:
+        model, natural_dt = plants.named_plant(args.plant)
+        dt = analysis.sampling_period(model, args.dt) or natural_dt
+        overrides = parse_agent_sets(args.sets)
+        if overrides and set(overrides) != {args.agent}:
+            raise ValueError("--set takes parameters of the --agent agent only")
+        agent = None
+        what = f"gain {args.gain:g}, lead {args.lead}"
+        if args.agent is not None:
+            env = gym.make("ILCLinear-v0", plant=args.plant, dt=dt)
+            try:
+                task = task_from_env(env)
+            finally:
+                env.close()
+            agent = catalogue.make_agent(args.agent, task, overrides.get(args.agent))
+            agent.reset(np.zeros((task.p, task.n)), dt)
+            what = args.agent
+        band, utmost = report(model, dt, gain=args.gain, lead=args.lead, agent=agent)
+    except ValueError as exc:
+        parser.error(str(exc))
+    print(f"plant {args.plant} at dt = {dt:g} s; {what}")
+    print(f"learnable bandwidth:        {band:.2f} Hz")
+    print(f"utmost learnable bandwidth: {utmost:.2f} Hz")
+    out = Path(args.out) if args.out else Path("results") / f"bandwidth-{args.plant}.png"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if agent is None:
+        fig = plot_contraction(model, gain=args.gain, lead=args.lead, dt=dt, title=what)
+    else:
+        fig = plot_contraction(model, compensator=agent, dt=dt, title=f"{args.plant}: {what}")
+    fig.savefig(out, dpi=100)
+    print(f"written {out}")
+    return 0

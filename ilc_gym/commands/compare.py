@@ -1,0 +1,115 @@
+"""``ilc-gym compare``: several learning laws on one env, several seeds, one summary.
+
+Runs :func:`ilc_gym.comparison.compare` and writes ``rms.png``, ``summary.csv``,
+``summary.json`` and ``history_<agent>_seed<s>.npz`` to ``--out``, then prints the summary
+table. Ctrl-C stops the runs and still writes what finished.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from ilc_gym import comparison
+from ilc_gym.agents import catalogue
+from ilc_gym.commands._args import parse_agent_sets, parse_assignment, split_names
+
+DEFAULT_ENV = "ILCLinear-v0"
+DEFAULT_TRIALS = 100
+DEFAULT_SEEDS = 3
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    agents = ", ".join(catalogue.agent_names())
+    parser = subparsers.add_parser(
+        "compare",
+        help="run several agents on one env and summarize",
+        description=(
+            "Run learning laws (default: all, each with its paper's defaults for the env) on "
+            "an env for several trials and seeds; write rms.png, summary.csv, summary.json "
+            f"and the histories; print the summary. Agents: {agents}."
+        ),
+    )
+    parser.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
+    parser.add_argument("--agents", help="comma-separated agent names (default: all)")
+    parser.add_argument(
+        "--set",
+        dest="sets",
+        action="append",
+        default=[],
+        metavar="AGENT.PARAM=VALUE",
+        help="override an agent parameter (a Python literal); repeatable",
+    )
+    parser.add_argument(
+        "--env-kw",
+        dest="env_kw",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help=(
+            "env keyword argument (a Python literal); repeatable. Default measurement noise: "
+            f"noise_std={comparison.DEFAULT_NOISE_STD} (seeds differ through it)"
+        ),
+    )
+    parser.add_argument(
+        "--trials", type=int, default=DEFAULT_TRIALS, help=f"trials (default {DEFAULT_TRIALS})"
+    )
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        default=DEFAULT_SEEDS,
+        help=f"seeds 0..S-1 per agent (default {DEFAULT_SEEDS})",
+    )
+    parser.add_argument(
+        "--hf-hz",
+        type=float,
+        help="high-frequency energy of the final command above this frequency (default Nyquist/4)",
+    )
+    parser.add_argument("--out", help="output directory (default results/compare-<timestamp>/)")
+    parser.add_argument(
+        "--no-progress", action="store_true", help="no progress bars (none unless on a terminal)"
+    )
+    parser.set_defaults(func=run, command_parser=parser)
+
+
+def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    for option, value in (("--trials", args.trials), ("--seeds", args.seeds)):
+        if value < 1:
+            parser.error(f"{option} must be a positive integer, got {value}")
+    try:
+        agents = None if args.agents is None else split_names(args.agents, "--agents")
+        overrides = parse_agent_sets(args.sets)
+        env_kwargs = dict(parse_assignment(item, "--env-kw") for item in args.env_kw)
+    except ValueError as exc:
+        parser.error(str(exc))
+    out = Path(args.out) if args.out else Path("results") / time.strftime("compare-%Y%m%d-%H%M%S")
+    try:
+        result = comparison.compare(
+            args.env,
+            agents,
+            trials=args.trials,
+            seeds=args.seeds,
+            env_kwargs=env_kwargs,
+            overrides=overrides,
+            hf_hz=args.hf_hz,
+            progress=not args.no_progress and sys.stderr.isatty(),
+        )
+    except ValueError as exc:
+        parser.error(str(exc))
+    if not result.summary():
+        print("interrupted before any campaign finished; nothing written", file=sys.stderr)
+        return 130
+    result.write(out)
+    noise = result.env_kwargs.get("noise_std")
+    print(
+        f"{result.env_id}: {result.trials} trials x {len(result.seeds)} seeds, "
+        f"measurement noise {noise} (RMS: median over seeds; HF energy above {result.hf_hz:g} Hz)"
+    )
+    print(result.table())
+    print(f"written to {out}/")
+    if result.interrupted:
+        print("interrupted: the summary covers the campaigns that finished", file=sys.stderr)
+        return 130
+    return 0

@@ -1,0 +1,174 @@
+"""The ilc-gym command: exit codes, files written, contents of the summary (small runs)."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from ilc_gym import analysis, plants
+from ilc_gym.agents import PhaseLeadILC
+from ilc_gym.cli import main
+from ilc_gym.comparison import SUMMARY_FIELDS, high_frequency_energy, trials_to_fraction
+from ilc_gym.trial import History
+
+SMALL = ["compare", "--env", "ILCLinear-v0", "--agents", "phase-lead", "--no-progress"]
+
+
+def run_cli(argv, capsys):
+    """(exit code, stdout, stderr) of ``ilc-gym argv``."""
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's parser.error
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_compare_writes_summary_plot_and_histories(tmp_path, capsys):
+    code, out, _ = run_cli(
+        [*SMALL, "--trials", "12", "--seeds", "2", "--out", str(tmp_path)], capsys
+    )
+    assert code == 0
+    for name in ("rms.png", "summary.csv", "summary.json"):
+        assert (tmp_path / name).stat().st_size > 0
+    histories = [History.load(tmp_path / f"history_phase-lead_seed{s}.npz") for s in (0, 1)]
+    assert [h.trials for h in histories] == [12, 12]
+    assert histories[0].metadata["seed"] == 0
+    # seeds differ through the default measurement noise
+    assert not np.array_equal(histories[0].rms, histories[1].rms)
+
+    with (tmp_path / "summary.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 1 and tuple(rows[0]) == SUMMARY_FIELDS
+    row = rows[0]
+    curve = np.median(np.stack([h.rms for h in histories]), axis=0)
+    assert float(row["initial_rms"]) == pytest.approx(curve[0])
+    assert float(row["final_rms"]) == pytest.approx(curve[-1])
+    assert float(row["best_rms"]) == pytest.approx(curve.min())
+    assert int(row["best_trial"]) == int(np.argmin(curve))
+    assert int(row["trials_to_10pct"]) == int(np.flatnonzero(curve <= 0.1 * curve[0])[0])
+    assert row["divergence_onset"] == "" and row["diverged_seeds"] == "0"
+    energies = [high_frequency_energy(h.commands[-1], h.dt, 12.5) for h in histories]
+    assert float(row["hf_energy"]) == pytest.approx(np.median(energies))
+
+    document = json.loads((tmp_path / "summary.json").read_text())
+    assert document["env_id"] == "ILCLinear-v0" and document["seeds"] == [0, 1]
+    (agent,) = document["agents"]
+    assert agent["parameters"] == {"gain": 1.0, "lead": 5, "cutoff_hz": 15.0}
+    assert [s["final_rms"] for s in agent["per_seed"]] == [h.rms[-1] for h in histories]
+    # the printed table has the agent's row with the RMS in degrees
+    assert "phase-lead" in out and f"{np.rad2deg(curve[0]):.4g}" in out
+
+
+def test_set_overrides_a_parameter_and_divergence_is_reported(tmp_path, capsys):
+    # gain 3: |1 - 3 z^5 G| = 1.85 at DC on eq. 12, the RMS grows over the first trials
+    argv = [*SMALL, "--trials", "8", "--seeds", "1", "--out", str(tmp_path)]
+    code, _, _ = run_cli([*argv, "--set", "phase-lead.gain=3"], capsys)
+    assert code == 0
+    (agent,) = json.loads((tmp_path / "summary.json").read_text())["agents"]
+    assert agent["parameters"]["gain"] == 3
+    assert agent["divergence_onset"] is not None and agent["diverged_seeds"] == 1
+    assert agent["trials_to_10pct"] is None
+
+
+def test_env_kw_reaches_the_env(tmp_path, capsys):
+    argv = [*SMALL, "--trials", "3", "--seeds", "1", "--out", str(tmp_path)]
+    code, _, _ = run_cli(
+        [*argv, "--env-kw", "plant='crs465-j5'", "--env-kw", "noise_std=0"], capsys
+    )
+    assert code == 0
+    document = json.loads((tmp_path / "summary.json").read_text())
+    assert document["env_kwargs"] == {"noise_std": 0, "plant": "crs465-j5"}
+    assert document["dt"] == 0.001
+    history = History.load(tmp_path / "history_phase-lead_seed0.npz")
+    assert history.metadata["joint_names"] == ["crs465-j5"]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--agents", "nope"], "unknown agent 'nope'; known agents: phase-lead"),
+        (["--env", "Nope-v0"], "unknown env 'Nope-v0'"),
+        (["--set", "phase-lead.cutof=3"], "unknown parameter 'cutof' for agent 'phase-lead'"),
+        (["--set", "phase-lead=3"], "--set expects agent.param=value, got 'phase-lead=3'"),
+        (["--set", "phase-lead.gain"], "--set expects agent.param=value"),
+        (["--set", "phase-lead.gain=-1"], "gain must be positive and finite, got -1"),
+        (["--env-kw", "plant=xx"], "unknown plant 'xx'"),
+        (["--env-kw", "bogus=1"], "unexpected keyword argument 'bogus'"),
+        (["--env-kw", "noise_std"], "--env-kw expects key=value, got 'noise_std'"),
+        (["--trials", "0"], "--trials must be a positive integer, got 0"),
+        (["--trials", "x"], "invalid int value: 'x'"),
+    ],
+)
+def test_bad_arguments_exit_2_with_one_line_and_usage(tmp_path, capsys, args, message):
+    code, out, err = run_cli([*SMALL, "--out", str(tmp_path / "x"), *args], capsys)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert lines[0].startswith("usage: ilc-gym compare")
+    assert lines[-1].startswith("ilc-gym compare: error: ") and message in lines[-1]
+    assert "Traceback" not in err and out == ""
+    assert not (tmp_path / "x").exists()
+
+
+def test_no_command_exits_2(capsys):
+    code, _, err = run_cli([], capsys)
+    assert code == 2 and "a command is required" in err
+
+
+def test_ctrl_c_keeps_what_finished(tmp_path, capsys, monkeypatch):
+    original = PhaseLeadILC.update
+    calls = {"n": 0}
+
+    def interrupting(self, error):
+        calls["n"] += 1
+        if calls["n"] == 5:
+            raise KeyboardInterrupt
+        return original(self, error)
+
+    monkeypatch.setattr(PhaseLeadILC, "update", interrupting)
+    code, out, err = run_cli(
+        [*SMALL, "--trials", "20", "--seeds", "3", "--out", str(tmp_path)], capsys
+    )
+    assert code == 130 and "interrupted" in err
+    document = json.loads((tmp_path / "summary.json").read_text())
+    assert document["interrupted"] is True
+    (agent,) = document["agents"]
+    assert [s["trials"] for s in agent["per_seed"]] == [5]
+    assert agent["per_seed"][0]["interrupted"] is True
+    assert not (tmp_path / "history_phase-lead_seed1.npz").exists()
+    assert "phase-lead" in out
+
+
+def test_bandwidth_prints_the_learnable_band_and_writes_the_plot(tmp_path, capsys):
+    out_png = tmp_path / "bw.png"
+    code, out, _ = run_cli(["bandwidth", "--plant", "tt3000", "--out", str(out_png)], capsys)
+    assert code == 0 and out_png.stat().st_size > 0
+    expected = analysis.learnable_bandwidth(plants.tt3000(), gain=1.0, lead=5)
+    assert f"learnable bandwidth:        {expected:.2f} Hz" in out
+
+
+def test_bandwidth_bad_plant_exits_2(tmp_path, capsys):
+    code, _, err = run_cli(
+        ["bandwidth", "--plant", "nope", "--out", str(tmp_path / "b.png")], capsys
+    )
+    assert code == 2 and "unknown plant 'nope'" in err.strip().splitlines()[-1]
+
+
+def test_high_frequency_energy_is_the_energy_above_the_frequency():
+    dt, p = 0.01, 100
+    t = np.arange(p) * dt
+    low, high = 0.3 * np.sin(2 * np.pi * 3 * t), 0.02 * np.cos(2 * np.pi * 20 * t)
+    command = np.column_stack([low + high, high])
+    # ∫ (A cos)^2 dt over whole periods = A^2/2 · T, on both columns
+    assert high_frequency_energy(command, dt, 12.5) == pytest.approx(2 * 0.02**2 / 2 * p * dt)
+    assert high_frequency_energy(command, dt, 25.0) == pytest.approx(0.0, abs=1e-20)
+    total = high_frequency_energy(command, dt, 0.0)
+    assert total == pytest.approx(np.sum(command**2) * dt)
+
+
+def test_trials_to_fraction():
+    assert trials_to_fraction(np.array([1.0, 0.5, 0.1, 0.01])) == 2
+    assert trials_to_fraction(np.array([1.0, 0.5, 0.2])) is None

@@ -21,7 +21,7 @@ __all__ = ["build_parser", "main"]
 _COMMAND_MODULES = (
     "ilc_gym.commands.compare",
     "ilc_gym.commands.bandwidth",
-    "ilc_gym.commands.demo",
+    "ilc_gym.commands.reproduce",
 )
 
 

@@ -147,13 +147,34 @@ def _model_of(discrete: Any) -> signal.dlti:
     return signal.dlti(b if b.size else np.zeros(1), discrete.a, dt=discrete.dt)
 
 
+PAPER_000_ENVS = ("ILCScara-v0",)
+"""Env ids whose default loop is built to resemble paper 000's robot (set-up ``"paper-000"``
+at dt = 0.01 s with ``injection="reference"``)."""
+
+
+def identified_models(env: gym.Env, channels: int) -> list[signal.dlti]:
+    """One :func:`ilc_gym.identify.closed_loop_model` (order 2) per channel, each identified on
+    a fresh copy of ``env`` (same id and arguments) so that ``env`` itself is not touched."""
+    from ilc_gym import identify
+
+    models = []
+    for joint in range(channels):
+        copy = gym.make(env.spec.id, **env.spec.kwargs)
+        try:
+            models.append(identify.closed_loop_model(copy, joint=joint).model)
+        finally:
+            copy.close()
+    return models
+
+
 def task_from_env(env: gym.Env) -> catalogue.Task:
     """The :class:`~ilc_gym.agents.catalogue.Task` of an env (resets it once, unseeded).
 
-    ``ILCLinear-v0``: the nominal models are the env's own plants (the input-to-output models
-    for ``injection="input"``); the set-up is ``"paper-000"`` when every channel is
-    ``tt3000`` and ``"paper-002"`` when every channel is a CRS465 joint at dt = 1 ms, with
-    ``injection="reference"``.
+    Nominal models: ``ILCLinear-v0``'s own plants (the input-to-output models for
+    ``injection="input"``); for any other env, the models :func:`identified_models` fits,
+    identified only if a law asks for them. Set-up: ``"paper-000"`` when every channel is
+    ``tt3000``, or for ``ILCScara-v0``, at dt = 0.01 s; ``"paper-002"`` when every channel is a
+    CRS465 joint at dt = 1 ms; both with ``injection="reference"``.
     """
     base = env.unwrapped
     _, info = env.reset()
@@ -162,20 +183,22 @@ def task_from_env(env: gym.Env) -> catalogue.Task:
     dt = float(info["dt"])
     names = [re.sub(r"\[\d+\]$", "", str(name)) for name in info.get("joint_names", [])]
     injection = getattr(base, "injection", "reference")
-    models = None
     if hasattr(base, "models"):
-        models = [
+        models: Any = [
             _model_of(m) for m in (base.input_models if injection == "input" else base.models)
         ]
+    else:
+        models = lambda: identified_models(env, n)  # noqa: E731
     plant_names = names if len(names) == n else None
     setup = None
-    if injection == "reference" and plant_names is not None:
-        if all(name == "tt3000" for name in plant_names) and math.isclose(dt, 0.01):
-            setup = "paper-000"
-        elif all(re.fullmatch(r"crs465-j[1-6]", name) for name in plant_names) and math.isclose(
-            dt, 0.001
-        ):
-            setup = "paper-002"
+    if injection == "reference":
+        if env.spec is not None and env.spec.id in PAPER_000_ENVS:
+            setup = "paper-000" if math.isclose(dt, 0.01) else None
+        elif plant_names is not None:
+            if all(name == "tt3000" for name in plant_names) and math.isclose(dt, 0.01):
+                setup = "paper-000"
+            elif all(re.fullmatch(r"crs465-j[1-6]", name) for name in plant_names):
+                setup = "paper-002" if math.isclose(dt, 0.001) else None
     return catalogue.Task(dt, p, n, setup=setup, plant_names=plant_names, models=models)
 
 

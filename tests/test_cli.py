@@ -57,7 +57,14 @@ def test_compare_writes_summary_plot_and_histories(tmp_path, capsys):
     document = json.loads((tmp_path / "summary.json").read_text())
     assert document["env_id"] == "ILCLinear-v0" and document["seeds"] == [0, 1]
     (agent,) = document["agents"]
-    assert agent["parameters"] == {"gain": 1.0, "lead": 5, "cutoff_hz": 15.0}
+    # paper 000's defaults for its robot, then the law's own defaults
+    assert agent["parameters"] == {
+        "gain": 1.0,
+        "lead": 5,
+        "cutoff_hz": 15.0,
+        "window": 21,
+        "normalize": False,
+    }
     assert [s["final_rms"] for s in agent["per_seed"]] == [h.rms[-1] for h in histories]
     # the printed table has the agent's row with the RMS in degrees
     assert "phase-lead" in out and f"{np.rad2deg(curve[0]):.4g}" in out

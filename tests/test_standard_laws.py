@@ -154,13 +154,21 @@ def test_per_joint_models_and_filters_act_joint_by_joint():
     inverses = [dsp.inverse(m, 0.6) for m in models]
     q = signal.dlti(*signal.butter(2, 0.5), dt=DT)
     joint = {
-        "ql": (QLFilterILC([q, None], inverses), [QLFilterILC(q, inverses[0]),
-                                                   QLFilterILC(None, inverses[1])]),
-        "gradient": (GradientILC(models, [0.5, 0.3]), [GradientILC(m, s) for m, s in
-                                                        zip(models, [0.5, 0.3], strict=True)]),
-        "norm-optimal": (NormOptimalILC(models, 1e-4, [0.01, 0.1], "riccati"),
-                         [NormOptimalILC(m, 1e-4, lam, "riccati") for m, lam in
-                          zip(models, [0.01, 0.1], strict=True)]),
+        "ql": (
+            QLFilterILC([q, None], inverses),
+            [QLFilterILC(q, inverses[0]), QLFilterILC(None, inverses[1])],
+        ),
+        "gradient": (
+            GradientILC(models, [0.5, 0.3]),
+            [GradientILC(m, s) for m, s in zip(models, [0.5, 0.3], strict=True)],
+        ),
+        "norm-optimal": (
+            NormOptimalILC(models, 1e-4, [0.01, 0.1], "riccati"),
+            [
+                NormOptimalILC(m, 1e-4, lam, "riccati")
+                for m, lam in zip(models, [0.01, 0.1], strict=True)
+            ],
+        ),
     }
     for name, (both, singles) in joint.items():
         env = gym.make("ILCLinear-v0", plant=models)

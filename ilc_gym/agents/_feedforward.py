@@ -205,4 +205,3 @@ class FeedforwardILC:
 def stack_response(responses: list[np.ndarray], shared: bool) -> np.ndarray:
     """Per-channel frequency responses as (F,) when all channels share one law, else (F, n)."""
     return responses[0] if shared else np.stack(responses, axis=-1)
-

@@ -8,6 +8,11 @@ length, the channels, which paper's set-up the env is, and (for model-based laws
 model per channel — without any access to the env itself (agents never import envs; the
 caller builds the task, see :func:`ilc_gym.comparison.task_from_env`).
 
+Agents: ``phase-lead`` (paper 000 eq. 10), ``wavelet-tuning`` (paper 000 Sec. III-A),
+``d-type`` (paper 002 eq. 9), ``approx-d-type`` (eq. 23), ``unit-gain-d-type`` (eq. 14),
+``phase-cancel`` (Remark 3), ``ql-filter``, ``norm-optimal`` and ``gradient`` (the field's
+standard laws); each entry's defaults function documents its rule.
+
 Defaults, per set-up:
 
 - ``"paper-000"`` (paper 000's TT3000 joint loop: ``ILCLinear-v0`` with ``plant="tt3000"``,
@@ -16,9 +21,13 @@ Defaults, per set-up:
   robot's "actual learnable bandwidth"; eq. 12 itself gives 13.65 Hz), decomposition level 3.
 - ``"paper-002"`` (paper 002's CRS465 joints, eq. 21, dt = 1 ms): Table 1's cutoffs and the
   gains of Sec. 5 for each joint.
-- anything else (a user's model): the law's parameters are derived from the nominal model by
-  the rule each entry documents (e.g. the lead that maximises the learnable bandwidth, and the
-  cutoff at the upper edge of the learnable band, see :func:`band_edge`).
+- anything else (a user's model), and paper 002's laws on paper 000's set-up: the paper's
+  gains, with the rest derived from the nominal model by the rule each entry documents (e.g.
+  the lead that maximises the learnable bandwidth, :func:`best_lead`, and the cutoff at the
+  upper edge of the learnable band, :func:`band_edge`, paper 002's own starting point).
+- the field's laws (no paper defaults): L = 0.5·Ĝ⁻¹ with a Butterworth Q at
+  :func:`task_bandwidth` (Q/L), ρ = 0 and λ = 0.1 (norm-optimal), β = 1/max|Ĝ|² (gradient),
+  all on the nominal model.
 
 Parameter overrides (``--set agent.param=value``) are checked against the law's constructor
 signature, so an unknown name is reported with the list of valid ones.
@@ -33,15 +42,30 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from scipy import signal
 
-from ilc_gym import analysis
+from ilc_gym import analysis, plants
+from ilc_gym.agents.d_type import ApproxDTypeILC, DTypeILC, UnitGainDTypeILC
+from ilc_gym.agents.gradient import GradientILC
+from ilc_gym.agents.norm_optimal import NormOptimalILC
+from ilc_gym.agents.phase_cancel import PhaseCancelILC
 from ilc_gym.agents.phase_lead import PhaseLeadILC
+from ilc_gym.agents.ql_filter import QLFilterILC
+from ilc_gym.agents.wavelet_tuning import WaveletTuningILC
+from ilc_gym.dsp.inverse import inverse
 
 __all__ = [
     "CATALOGUE",
+    "MODEL_BASED_GAIN",
+    "NORM_OPTIMAL_LAMBDA",
     "PAPER_000_BANDWIDTH_HZ",
     "PAPER_000_GAIN",
     "PAPER_000_LEAD",
+    "PAPER_002_BAND_HZ",
+    "PAPER_002_D_GAIN",
+    "PAPER_002_GAINS",
+    "SETUPS",
+    "TABLE_1_CUTOFFS_HZ",
     "AgentEntry",
     "Task",
     "agent_names",
@@ -51,6 +75,8 @@ __all__ = [
     "check_overrides",
     "default_parameters",
     "make_agent",
+    "ql_filter_recipe",
+    "task_bandwidth",
 ]
 
 PAPER_000_GAIN = 1.0
@@ -190,7 +216,8 @@ class AgentEntry:
 
     Attributes:
         name: the CLI name (``--agents``, ``--set name.param=…``).
-        factory: the law's class; its constructor's keyword names are the valid parameters.
+        factory: the law's class (or a recipe function building one); its signature's
+            names are the valid parameters.
         summary: one line naming the law, its paper and equation.
         defaults: ``defaults(task) -> dict`` of constructor arguments for a task.
     """
@@ -205,9 +232,44 @@ class AgentEntry:
         """The constructor's parameter names, in order."""
         return [
             name
-            for name, par in inspect.signature(self.factory.__init__).parameters.items()
-            if name != "self" and par.kind not in (par.VAR_POSITIONAL, par.VAR_KEYWORD)
+            for name, par in inspect.signature(self.factory).parameters.items()
+            if par.kind not in (par.VAR_POSITIONAL, par.VAR_KEYWORD)
         ]
+
+
+TABLE_1_CUTOFFS_HZ = {
+    "unit-gain-d-type": (36.0, 27.0, 100.0, 15.0, 27.0, 34.0),
+    "approx-d-type": (7.0, 7.0, 10.0, 5.0, 7.0, 4.0),
+    "d-type": (2.0, 3.0, 3.0, 2.0, 2.0, 3.0),
+}
+"""Paper 002 Table 1: the cutoff frequencies (Hz) of joints J1..J6, tuned on the robot."""
+PAPER_002_GAINS = (0.5, 0.5, 0.5, 0.2, 0.2, 0.2)
+"""Paper 002 Sec. 5: Γ_1..Γ_6 of the unit-gain and approximate D-type laws."""
+PAPER_002_D_GAIN = 0.05
+"""Paper 002 Sec. 5: Γ = 0.05 on every joint for the conventional D-type law."""
+PAPER_002_BAND_HZ = (1.5, 500.0)
+"""Paper 002 Sec. 5: Oustaloup band, ω_l = 1.5 Hz and ω_h = the Nyquist frequency (500 Hz)."""
+MODEL_BASED_GAIN = 0.5
+"""Gain of the model-based laws (phase cancellation, the inverse of the Q/L law) and of the
+D-type family away from paper 002's robot: ≤ 1/DC gain as paper 002 advises (Sec. 5)."""
+NORM_OPTIMAL_LAMBDA = 0.1
+"""Step penalty λ of the norm-optimal law (ρ = 0): with an exact model an error component at
+frequency f shrinks by λ/(λ + |G|²) per trial, 0.09 where |G| = 1, and high frequencies where
+|G| is small are learned slowly (robustness to noise and model error)."""
+
+
+def task_bandwidth(task: Task) -> float | np.ndarray:
+    """The band (Hz, per channel) a law on ``task`` should learn, for laws whose own paper gives
+    no cutoff (the Q/L robustness filter, phase cancellation): paper 000's f_b = 15 Hz,
+    paper 002's Table 1 unit-gain cutoffs, else the learnable bandwidth of the best-lead
+    phase-lead law on the nominal model (:func:`best_lead`)."""
+    if task.setup == "paper-000":
+        return PAPER_000_BANDWIDTH_HZ
+    if task.setup == "paper-002":
+        return task.per_channel(
+            [TABLE_1_CUTOFFS_HZ["unit-gain-d-type"][j - 1] for j in task.crs465_joints]
+        )
+    return task.per_channel([best_lead(m, task.dt)[1] for m in task.models])
 
 
 def _phase_lead_defaults(task: Task) -> dict[str, Any]:
@@ -225,6 +287,110 @@ def _phase_lead_defaults(task: Task) -> dict[str, Any]:
     }
 
 
+def _wavelet_defaults(task: Task) -> dict[str, Any]:
+    """Paper 000 Sec. IV: f_b = 15 Hz (Experiment 1), M = 3, γ = 1, l = 5; elsewhere f_b and
+    l from :func:`best_lead` as for ``phase-lead``."""
+    lead = _phase_lead_defaults(task)
+    return {
+        "bandwidth_hz": lead["cutoff_hz"],
+        "level": 3,
+        "gain": lead["gain"],
+        "lead": lead["lead"],
+    }
+
+
+def _oustaloup_band(task: Task) -> tuple[float, float]:
+    """Paper 002's ω_l = 1.5 Hz and ω_h = the Nyquist frequency of the task."""
+    return (PAPER_002_BAND_HZ[0], min(PAPER_002_BAND_HZ[1], task.nyquist_hz))
+
+
+def _d_family_defaults(name: str, factory: Callable[..., Any]) -> Callable[[Task], dict]:
+    """Paper 002 Table 1 and Sec. 5 gains on the CRS465 joints; elsewhere the same gains
+    (Γ = 0.05 for the conventional D-type, :data:`MODEL_BASED_GAIN` for the others), the
+    Oustaloup band 1.5 Hz .. Nyquist, and per channel the cutoff at :func:`band_edge` of the
+    law on the nominal model (paper 002's starting point for its tuning)."""
+
+    def defaults(task: Task) -> dict[str, Any]:
+        conventional = name == "d-type"
+        extra = {} if conventional else {"band_hz": _oustaloup_band(task)}
+        if task.setup == "paper-002":
+            joints = task.crs465_joints
+            gains = [PAPER_002_D_GAIN if conventional else PAPER_002_GAINS[j - 1] for j in joints]
+            cutoffs = [TABLE_1_CUTOFFS_HZ[name][j - 1] for j in joints]
+            return {
+                "gain": task.per_channel(gains),
+                "cutoff_hz": task.per_channel(cutoffs),
+                **extra,
+            }
+        gain = PAPER_002_D_GAIN if conventional else MODEL_BASED_GAIN
+        probe = factory(gain, task.nyquist_hz, **extra)  # Q = 1: the law's own learnable band
+        cutoffs = [band_edge(model, probe, task.dt) for model in task.models]
+        return {"gain": gain, "cutoff_hz": task.per_channel(cutoffs), **extra}
+
+    return defaults
+
+
+def _models(task: Task) -> Any:
+    """The nominal model, one object for one channel or a list with one per channel."""
+    models = list(task.models)
+    return models[0] if len(models) == 1 else models
+
+
+def _phase_cancel_defaults(task: Task) -> dict[str, Any]:
+    """Paper 002 Remark 3 with the nominal model: Γ as the unit-gain law (Sec. 5 gains on the
+    CRS465 joints, else :data:`MODEL_BASED_GAIN`), cutoff :func:`task_bandwidth`."""
+    if task.setup == "paper-002":
+        gain = task.per_channel([PAPER_002_GAINS[j - 1] for j in task.crs465_joints])
+    else:
+        gain = MODEL_BASED_GAIN
+    return {"model": _models(task), "gain": gain, "cutoff_hz": task_bandwidth(task)}
+
+
+def ql_filter_recipe(
+    model: Any,
+    gain: float = MODEL_BASED_GAIN,
+    q_cutoff_hz: float | Sequence[float] = PAPER_000_BANDWIDTH_HZ,
+    q_order: int = 2,
+    injection: str = "reference",
+    *,
+    dt: float,
+) -> QLFilterILC:
+    """Q/L-filter ILC with L = γ·Ĝ⁻¹ (``dsp.inverse``) and Q a Butterworth low-pass of order
+    ``q_order`` at ``q_cutoff_hz`` (applied forwards and backwards: |Q|², zero phase, −6 dB at
+    the cutoff). ``model``: one model or one per channel; ``q_cutoff_hz``: one or per channel."""
+    models = model if isinstance(model, list) else [model]
+    cutoffs = np.broadcast_to(np.asarray(q_cutoff_hz, dtype=float), (len(models),))
+    if isinstance(q_order, bool) or not isinstance(q_order, (int, np.integer)) or q_order < 1:
+        raise ValueError(f"q_order must be a positive integer, got {q_order!r}")
+    for c in cutoffs:
+        if not (np.isfinite(c) and 0 < c < 0.5 / dt):
+            raise ValueError(f"q_cutoff_hz must be in (0, {0.5 / dt:g}) Hz, got {q_cutoff_hz!r}")
+    qs = [signal.dlti(*signal.butter(int(q_order), c, fs=1.0 / dt), dt=dt) for c in cutoffs]
+    ls = [inverse(plants.to_discrete(m, dt), gain) for m in models]
+    if not isinstance(model, list):
+        return QLFilterILC(qs[0], ls[0], injection)
+    return QLFilterILC(qs, ls, injection)
+
+
+def _ql_defaults(task: Task) -> dict[str, Any]:
+    """L = 0.5·Ĝ⁻¹ of the nominal model, Q: 2nd-order Butterworth at :func:`task_bandwidth`."""
+    return {"model": _models(task), "q_cutoff_hz": task_bandwidth(task), "dt": task.dt}
+
+
+def _norm_optimal_defaults(task: Task) -> dict[str, Any]:
+    """ρ = 0 (no input penalty: zero final error for an exact model), λ =
+    :data:`NORM_OPTIMAL_LAMBDA`, the nominal model (the law's own default realization)."""
+    return {"model": _models(task), "rho": 0.0, "lam": NORM_OPTIMAL_LAMBDA}
+
+
+def _gradient_defaults(task: Task) -> dict[str, Any]:
+    """The nominal model and β = 1/max_f |Ĝ(e^{j2πf dt})|² per channel (monotone convergence
+    for an exact model needs β < 2/‖Ĝ‖²)."""
+    f = np.linspace(0.0, task.nyquist_hz, 2001)
+    peaks = [np.max(np.abs(plants.frequency_response(m, f, task.dt))) for m in task.models]
+    return {"model": _models(task), "step": task.per_channel([1.0 / g**2 for g in peaks])}
+
+
 CATALOGUE: dict[str, AgentEntry] = {
     entry.name: entry
     for entry in (
@@ -233,6 +399,54 @@ CATALOGUE: dict[str, AgentEntry] = {
             PhaseLeadILC,
             "conventional phase-lead ILC with a fixed zero-phase window filter (paper 000 eq. 10)",
             _phase_lead_defaults,
+        ),
+        AgentEntry(
+            "wavelet-tuning",
+            WaveletTuningILC,
+            "wavelet-packet cutoff-frequency tuning ILC (paper 000 Sec. III-A)",
+            _wavelet_defaults,
+        ),
+        AgentEntry(
+            "d-type",
+            DTypeILC,
+            "Arimoto's D-type ILC with a DFT cutoff on the input (paper 002 eq. 9)",
+            _d_family_defaults("d-type", DTypeILC),
+        ),
+        AgentEntry(
+            "approx-d-type",
+            ApproxDTypeILC,
+            "approximate D-type ILC, Oustaloup s^1 (paper 002 eq. 23)",
+            _d_family_defaults("approx-d-type", ApproxDTypeILC),
+        ),
+        AgentEntry(
+            "unit-gain-d-type",
+            UnitGainDTypeILC,
+            "unit-gain (all-pass) D-type ILC, s^0.5 forward, 1/s^0.5 backward (paper 002 eq. 14)",
+            _d_family_defaults("unit-gain-d-type", UnitGainDTypeILC),
+        ),
+        AgentEntry(
+            "phase-cancel",
+            PhaseCancelILC,
+            "unit-gain phase cancellation with a plant model (paper 002 Remark 3)",
+            _phase_cancel_defaults,
+        ),
+        AgentEntry(
+            "ql-filter",
+            ql_filter_recipe,
+            "Q/L-filter ILC, L = gain x model inverse, zero-phase Butterworth Q",
+            _ql_defaults,
+        ),
+        AgentEntry(
+            "norm-optimal",
+            NormOptimalILC,
+            "norm-optimal ILC, min |e|^2 + rho |a|^2 + lam |a - a_prev|^2 (Norrlof)",
+            _norm_optimal_defaults,
+        ),
+        AgentEntry(
+            "gradient",
+            GradientILC,
+            "steepest-descent ILC with the adjoint (time-reversed) model",
+            _gradient_defaults,
         ),
     )
 }
@@ -264,11 +478,18 @@ def check_overrides(name: str, overrides: Mapping[str, Any]) -> None:
 def default_parameters(
     name: str, task: Task, overrides: Mapping[str, Any] | None = None
 ) -> dict[str, Any]:
-    """The constructor arguments of agent ``name`` on ``task``: its defaults, then
-    ``overrides`` (checked against the constructor signature)."""
+    """Every constructor argument of agent ``name`` on ``task``: the signature's defaults, then
+    the catalogue's defaults for the task, then ``overrides`` (checked against the
+    signature)."""
     overrides = dict(overrides or {})
     check_overrides(name, overrides)
-    params = _entry(name).defaults(task)
+    entry = _entry(name)
+    params = {
+        key: par.default
+        for key, par in inspect.signature(entry.factory).parameters.items()
+        if par.default is not par.empty
+    }
+    params.update(entry.defaults(task))
     params.update(overrides)
     return params
 

@@ -85,7 +85,6 @@ class GradientILC(FeedforwardILC):
         models = [channel_model(m, dt) for m in per_channel(self.model, n, "model")]
         steps = np.broadcast_to(self.step, (n,))
         responses = [
-            steps[i] * np.conj(as_filter(models[i]).frequency_response(f_hz, dt))
-            for i in range(n)
+            steps[i] * np.conj(as_filter(models[i]).frequency_response(f_hz, dt)) for i in range(n)
         ]
         return stack_response(responses, self._channels is None)

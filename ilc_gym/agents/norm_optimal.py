@@ -247,8 +247,13 @@ class NormOptimalILC(FeedforwardILC):
         ]
         solver = LiftedSolver if self.method == "lifted" else RiccatiSolver
         self._groups = [
-            (models[i], solver(models[i], p, float(rho[i] + lam[i])), float(rho[i]),
-             float(lam[i]), cols)
+            (
+                models[i],
+                solver(models[i], p, float(rho[i] + lam[i])),
+                float(rho[i]),
+                float(lam[i]),
+                cols,
+            )
             for i, cols in groups(keys)
         ]
         self._prepared = (p, n, dt)

@@ -1,0 +1,93 @@
+"""Shared machinery of the paper reproductions: settings (env + open choices) and a campaign
+cache, so that every configuration runs once however many claims and figures use it."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from ilc_gym.trial import History, run_campaign
+
+__all__ = ["Runner", "Setting", "band_power", "deg", "onset_text"]
+
+
+@dataclass(frozen=True)
+class Setting:
+    """An env and its arguments under one reading of the open choices; ``label`` names it in
+    figures and in ``claims.md``."""
+
+    label: str
+    env_id: str
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+
+    def with_reference(self, reference: str | None) -> dict[str, Any]:
+        kwargs = dict(self.env_kwargs)
+        if reference is not None:
+            kwargs["reference"] = reference
+        return kwargs
+
+
+class Runner:
+    """Runs campaigns (seed 0) and keeps them by key; ``progress`` shows one bar per campaign."""
+
+    def __init__(self, progress: bool = False) -> None:
+        self.progress = progress
+        self._cache: dict[tuple, History] = {}
+
+    def run(
+        self,
+        setting: Setting,
+        key: str,
+        make_agent: Callable[[], Any],
+        trials: int,
+        *,
+        reference: str | None = None,
+    ) -> History:
+        """The history of ``make_agent()`` on ``setting`` for ``trials`` trials (cached by
+        ``(setting, key, trials, reference)``)."""
+        cache_key = (setting.label, key, trials, reference)
+        if cache_key not in self._cache:
+            env = gym.make(setting.env_id, **setting.with_reference(reference))
+            try:
+                self._cache[cache_key] = run_campaign(
+                    env,
+                    make_agent(),
+                    trials,
+                    seed=0,
+                    progress=self.progress,
+                    metadata={"agent": f"{key} on {setting.label}"},
+                )
+            finally:
+                env.close()
+        return self._cache[cache_key]
+
+
+def deg(rad: float) -> float:
+    """Radians to degrees (reports print degrees)."""
+    return float(np.rad2deg(rad))
+
+
+def onset_text(history: History) -> str:
+    """``"diverges at trial j"`` or ``"no divergence in T trials"``."""
+    onset = history.divergence_onset
+    if onset is None:
+        return f"no divergence in {history.trials} trials"
+    return f"diverges at trial {onset}"
+
+
+def band_power(x: np.ndarray, dt: float, band_hz: tuple[float, float]) -> float:
+    """Power Σ|X_k|²/p² (two-sided, per channel summed) of the DFT bins of ``x`` (p, n) inside
+    ``band_hz`` (inclusive)."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 1:
+        x = x[:, None]
+    p = x.shape[0]
+    spectrum = np.fft.rfft(x, axis=0)
+    f = np.fft.rfftfreq(p, dt)
+    inside = (f >= band_hz[0]) & (f <= band_hz[1])
+    weight = np.where((f > 0) & (f < 0.5 / dt), 2.0, 1.0)
+    return float(np.sum(weight[inside, None] * np.abs(spectrum[inside]) ** 2) / p**2)

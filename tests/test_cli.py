@@ -179,3 +179,23 @@ def test_high_frequency_energy_is_the_energy_above_the_frequency():
 def test_trials_to_fraction():
     assert trials_to_fraction(np.array([1.0, 0.5, 0.1, 0.01])) == 2
     assert trials_to_fraction(np.array([1.0, 0.5, 0.2])) is None
+
+
+@pytest.mark.parametrize("paper", ["paper-000", "paper-002"])
+def test_reproduce_quick_writes_figures_and_claims(tmp_path, capsys, paper):
+    code, out, _ = run_cli(["reproduce", paper, "--quick", "--out", str(tmp_path)], capsys)
+    assert code == 0 and f"{paper}: Summary: " in out
+    claims = (tmp_path / "claims.md").read_text()
+    rows = [line for line in claims.splitlines() if line.startswith("| ") and "---" not in line]
+    assert len(rows) > 10  # the header and one row per claim
+    verdicts = [row.rsplit("|", 2)[-2].strip() for row in rows[1:]]
+    assert set(verdicts) <= {"**holds**", "**partly**", "**does not hold**", "**depends**"}
+    assert "## Open choices" in claims
+    figures = sorted(p.name for p in tmp_path.glob("fig*.png"))
+    expected = {"paper-000": 5, "paper-002": 9}[paper]
+    assert len(figures) == expected and all((tmp_path / f).stat().st_size > 0 for f in figures)
+
+
+def test_reproduce_unknown_paper_exits_2(capsys):
+    code, _, err = run_cli(["reproduce", "paper-001"], capsys)
+    assert code == 2 and "invalid choice: 'paper-001'" in err

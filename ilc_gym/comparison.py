@@ -49,6 +49,7 @@ __all__ = [
     "Comparison",
     "compare",
     "high_frequency_energy",
+    "make_env",
     "summarize",
     "task_from_env",
     "trials_to_fraction",
@@ -227,8 +228,10 @@ class Comparison:
         written: dict[str, Path] = {}
         done = {name: r.histories for name, r in self.runs.items() if r.histories}
         fig = plot_rms(done, title=f"{self.env_id}: median and range over {len(self.seeds)} seeds")
+        fig.set_size_inches(8.0, 4.5)
+        fig.tight_layout()
         written["rms.png"] = out / "rms.png"
-        fig.savefig(written["rms.png"], dpi=100)
+        fig.savefig(written["rms.png"], dpi=90)
         written["summary.csv"] = out / "summary.csv"
         with written["summary.csv"].open("w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=SUMMARY_FIELDS)
@@ -325,6 +328,19 @@ def _jsonable(value: Any) -> Any:
     return repr(value)
 
 
+def make_env(env_id: str, env_kwargs: Mapping[str, Any] | None = None) -> gym.Env:
+    """``gymnasium.make(env_id, **env_kwargs)`` with ``ValueError`` (one line, no traceback
+    chain) for an unknown env id or an argument the env does not take."""
+    if env_id not in gym.registry:
+        known = ", ".join(sorted(k for k in gym.registry if k.startswith("ILC")))
+        raise ValueError(f"unknown env {env_id!r}; ilc-gym envs: {known}")
+    try:
+        return gym.make(env_id, **dict(env_kwargs or {}))
+    except TypeError as exc:  # an unknown keyword argument of the env
+        message = str(exc).split(" was raised from the environment creator")[0]
+        raise ValueError(f"bad env argument for {env_id}: {message}") from None
+
+
 def compare(
     env_id: str,
     agents: Sequence[str] | None = None,
@@ -347,9 +363,6 @@ def compare(
     Raises ``ValueError`` for an unknown env id, agent or parameter, bad env arguments or a
     value a law rejects — all before the first trial runs.
     """
-    if env_id not in gym.registry:
-        known = ", ".join(sorted(k for k in gym.registry if k.startswith("ILC")))
-        raise ValueError(f"unknown env {env_id!r}; ilc-gym envs: {known}")
     if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
         raise ValueError(f"trials must be a positive integer, got {trials!r}")
     if isinstance(seeds, bool) or not isinstance(seeds, (int, np.integer)) or seeds < 1:
@@ -365,11 +378,7 @@ def compare(
             raise ValueError(f"parameters given for agent {name!r}, which is not selected")
         catalogue.check_overrides(name, params)
     kwargs = {"noise_std": DEFAULT_NOISE_STD, **dict(env_kwargs or {})}
-    try:
-        env = gym.make(env_id, **kwargs)
-    except TypeError as exc:  # an unknown keyword argument of the env
-        message = str(exc).split(" was raised from the environment creator")[0]
-        raise ValueError(f"bad env argument for {env_id}: {message}") from None
+    env = make_env(env_id, kwargs)
     try:
         task = task_from_env(env)
         hf = task.nyquist_hz / 4 if hf_hz is None else float(hf_hz)

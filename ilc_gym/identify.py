@@ -117,8 +117,10 @@ def closed_loop_model(
     p, n = shape
     if isinstance(joint, bool) or not isinstance(joint, (int, np.integer)) or not 0 <= joint < n:
         raise ValueError(f"joint must be an integer channel 0..{n - 1}, got {joint!r}")
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not (
-        1 <= order <= p // 4
+    if (
+        isinstance(order, bool)
+        or not isinstance(order, (int, np.integer))
+        or not (1 <= order <= p // 4)
     ):
         raise ValueError(f"order must be an integer 1..{p // 4} (p = {p} samples), got {order!r}")
     nyquist = 0.5 / dt
@@ -169,8 +171,13 @@ def closed_loop_model(
     measured = np.concatenate(increments)
     time_fit = 1.0 - np.linalg.norm(measured - simulated) / np.linalg.norm(measured)
     return ClosedLoopModel(
-        model=model, fit=float(fit), time_fit=float(time_fit), freqs_hz=freqs, frf=frf,
-        impulse_response=h, joint=int(joint),
+        model=model,
+        fit=float(fit),
+        time_fit=float(time_fit),
+        freqs_hz=freqs,
+        frf=frf,
+        impulse_response=h,
+        joint=int(joint),
     )
 
 
@@ -186,7 +193,12 @@ def _output(env: Any, command: np.ndarray, what: str) -> np.ndarray:
 
 
 def _excitation(
-    kind: str, bins: np.ndarray, p: int, dt: float, band: float, amplitude: float,
+    kind: str,
+    bins: np.ndarray,
+    p: int,
+    dt: float,
+    band: float,
+    amplitude: float,
     rng: np.random.Generator,
 ) -> np.ndarray:
     """One trial's excitation (p,) with RMS ``amplitude``."""

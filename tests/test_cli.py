@@ -199,3 +199,35 @@ def test_reproduce_quick_writes_figures_and_claims(tmp_path, capsys, paper):
 def test_reproduce_unknown_paper_exits_2(capsys):
     code, _, err = run_cli(["reproduce", "paper-001"], capsys)
     assert code == 2 and "invalid choice: 'paper-001'" in err
+
+
+def test_identify_recovers_eq_12_from_the_linear_env(tmp_path, capsys):
+    out_png = tmp_path / "id.png"
+    code, out, _ = run_cli(["identify", "--env", "ILCLinear-v0", "--out", str(out_png)], capsys)
+    assert code == 0 and out_png.stat().st_size > 0
+    assert "poles: 0.9007 (1.66 Hz), 0.7583 (4.40 Hz)" in out
+    expected = analysis.learnable_bandwidth(plants.tt3000(), gain=1.0, lead=5)
+    assert f"learnable bandwidth (gain 1, lead 5): {expected:.2f} Hz" in out
+
+
+def test_bandwidth_of_an_identified_plant(tmp_path, capsys):
+    argv = ["bandwidth", "--env", "ILCLinear-v0", "--lead", "4", "--out", str(tmp_path / "b.png")]
+    code, out, _ = run_cli(argv, capsys)
+    assert code == 0 and "(identified)" in out
+    expected = analysis.learnable_bandwidth(plants.tt3000(), gain=1.0, lead=4)
+    assert f"learnable bandwidth:        {expected:.2f} Hz" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["identify", "--env", "Nope-v0"], "unknown env 'Nope-v0'"),
+        (["identify", "--env", "ILCLinear-v0", "--joint", "2"], "joint must be an integer"),
+        (["identify", "--env", "ILCLinear-v0", "--order", "0"], "order must be an integer"),
+        (["bandwidth", "--plant", "tt3000", "--env", "ILCLinear-v0"], "not allowed with"),
+        (["bandwidth", "--lead", "-1"], "--lead must be a non-negative number of samples"),
+    ],
+)
+def test_identify_and_bandwidth_bad_arguments_exit_2(tmp_path, capsys, argv, message):
+    code, _, err = run_cli([*argv, "--out", str(tmp_path / "x.png")], capsys)
+    assert code == 2 and message in err.strip().splitlines()[-1] and "Traceback" not in err

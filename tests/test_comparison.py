@@ -103,3 +103,19 @@ def test_stacked_rms_holds_a_diverged_run_and_pads_an_interrupted_one():
     np.testing.assert_array_equal(matrix[0, diverged.trials :], diverged.rms[-1])
     assert np.all(np.isnan(matrix[1, 5:])) and np.array_equal(matrix[1, :5], short.rms)
     np.testing.assert_array_equal(matrix[2], full.rms)
+
+
+def test_scara_is_paper_000_and_its_model_comes_from_identification():
+    env = gym.make("ILCScara-v0")
+    try:
+        task = task_from_env(env)
+    finally:
+        env.close()
+    assert task.setup == "paper-000"
+    assert catalogue.default_parameters("phase-lead", task)["cutoff_hz"] == 15.0
+    (model,) = task.models
+    assert model.dt == 0.01
+    assert 12.0 < analysis.learnable_bandwidth(model, gain=1.0, lead=5) < 17.0
+    f = np.linspace(0.0, 50.0, 2001)
+    peak = np.max(np.abs(plants.frequency_response(model, f)))
+    assert catalogue.default_parameters("gradient", task)["step"] == pytest.approx(1 / peak**2)

@@ -89,8 +89,12 @@ def test_output_sample_k_depends_on_command_samples_before_k(env):
 
 def test_same_seed_gives_bit_identical_trials():
     kwargs = dict(
-        joints=("shoulder", "elbow"), noise_std=1e-4, payload_kg=1.0, randomize=0.5,
-        coulomb_friction=[1.0, 0.5, 2.0, 0.01], initial_state_noise=1e-3,
+        joints=("shoulder", "elbow"),
+        noise_std=1e-4,
+        payload_kg=1.0,
+        randomize=0.5,
+        coulomb_friction=[1.0, 0.5, 2.0, 0.01],
+        initial_state_noise=1e-3,
     )
     a, b = gym.make("ILCScara-v0", **kwargs), gym.make("ILCScara-v0", **kwargs)
     rng = np.random.default_rng(0)

@@ -1,5 +1,8 @@
 """``ilc-gym bandwidth``: the learnable band of a plant for a gain and lead, or of an agent.
 
+The plant is a named one (``--plant``) or the loop identified from an env (``--env``, ``--joint``:
+:func:`ilc_gym.identify.closed_loop_model`, order 2, as ``ilc-gym identify`` does).
+
 Prints the learnable bandwidth (paper 000 eq. 6: the band from DC where
 |1 − γ z^l G| < 1) and the utmost learnable bandwidth (paper 002 eq. 7: where the phase of
 z^l G leaves ±90°, the band some small gain could learn), and writes the contraction curve
@@ -13,14 +16,14 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from ilc_gym import analysis, plants
 from ilc_gym.agents import catalogue
-from ilc_gym.commands._args import parse_agent_sets
+from ilc_gym.commands._args import parse_agent_sets, parse_assignment
+from ilc_gym.commands._bands import identify_env, report
 from ilc_gym.comparison import task_from_env
 from ilc_gym.plotting import plot_contraction
 
@@ -35,7 +38,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             f"plot. Plants: {', '.join(sorted(plants.NAMED_PLANTS))}."
         ),
     )
-    parser.add_argument("--plant", default="tt3000", help="named plant (default tt3000)")
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument("--plant", help="named plant (default tt3000)")
+    source.add_argument("--env", help="identify the plant from this env instead")
+    parser.add_argument("--joint", type=int, default=0, help="--env: channel to identify")
     parser.add_argument("--gain", type=float, default=1.0, help="learning gain (default 1)")
     parser.add_argument("--lead", type=int, default=5, help="lead, samples (default 5)")
     parser.add_argument("--dt", type=float, help="sampling period, s (default: the plant's)")
@@ -48,43 +54,38 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="AGENT.PARAM=VALUE",
         help="override a parameter of --agent; repeatable",
     )
+    parser.add_argument(
+        "--env-kw",
+        dest="env_kw",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="--env: env keyword argument (a Python literal); repeatable",
+    )
     parser.add_argument("--out", help="plot file (default results/bandwidth-<plant>.png)")
     parser.set_defaults(func=run, command_parser=parser)
-
-
-def lead_operator(lead: int, dt: float):
-    """The lead z^l as a compensator callable f_hz -> e^{j2πf·dt·l}."""
-    return lambda f: np.exp(2j * np.pi * np.asarray(f, dtype=float) * dt * lead)
-
-
-def report(
-    model: Any, dt: float, *, gain: float, lead: int, agent: Any = None
-) -> tuple[float, float]:
-    """(learnable bandwidth, utmost learnable bandwidth), Hz, of gain·z^lead or of ``agent``."""
-    if agent is not None:
-        return (
-            catalogue.band_edge(model, agent, dt),
-            analysis.utmost_learnable_bandwidth(model, compensator=agent, dt=dt),
-        )
-    return (
-        analysis.learnable_bandwidth(model, gain=gain, lead=lead, dt=dt),
-        analysis.utmost_learnable_bandwidth(model, compensator=lead_operator(lead, dt), dt=dt),
-    )
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     if args.lead < 0:
         parser.error(f"--lead must be a non-negative number of samples, got {args.lead}")
     try:
-        model, natural_dt = plants.named_plant(args.plant)
-        dt = analysis.sampling_period(model, args.dt) or natural_dt
         overrides = parse_agent_sets(args.sets)
         if overrides and set(overrides) != {args.agent}:
             raise ValueError("--set takes parameters of the --agent agent only")
+        if args.env is not None:
+            env_kwargs = dict(parse_assignment(item, "--env-kw") for item in args.env_kw)
+            model = identify_env(args.env, env_kwargs, joint=args.joint, order=2, trials=3).model
+            name = f"{args.env}-joint{args.joint}"
+            dt = analysis.sampling_period(model, args.dt)
+        else:
+            name = args.plant or "tt3000"
+            model, natural_dt = plants.named_plant(name)
+            dt = analysis.sampling_period(model, args.dt) or natural_dt
         agent = None
         what = f"gain {args.gain:g}, lead {args.lead}"
         if args.agent is not None:
-            env = gym.make("ILCLinear-v0", plant=args.plant, dt=dt)
+            env = gym.make("ILCLinear-v0", plant=model if args.env else name, dt=dt)
             try:
                 task = task_from_env(env)
             finally:
@@ -95,15 +96,15 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         band, utmost = report(model, dt, gain=args.gain, lead=args.lead, agent=agent)
     except ValueError as exc:
         parser.error(str(exc))
-    print(f"plant {args.plant} at dt = {dt:g} s; {what}")
+    print(f"plant {name}{' (identified)' if args.env else ''} at dt = {dt:g} s; {what}")
     print(f"learnable bandwidth:        {band:.2f} Hz")
     print(f"utmost learnable bandwidth: {utmost:.2f} Hz")
-    out = Path(args.out) if args.out else Path("results") / f"bandwidth-{args.plant}.png"
+    out = Path(args.out) if args.out else Path("results") / f"bandwidth-{name}.png"
     out.parent.mkdir(parents=True, exist_ok=True)
     if agent is None:
         fig = plot_contraction(model, gain=args.gain, lead=args.lead, dt=dt, title=what)
     else:
-        fig = plot_contraction(model, compensator=agent, dt=dt, title=f"{args.plant}: {what}")
+        fig = plot_contraction(model, compensator=agent, dt=dt, title=f"{name}: {what}")
     fig.savefig(out, dpi=100)
     print(f"written {out}")
     return 0

@@ -16,7 +16,7 @@ from ilc_gym import comparison
 from ilc_gym.agents import catalogue
 from ilc_gym.commands._args import parse_agent_sets, parse_assignment, split_names
 
-DEFAULT_ENV = "ILCLinear-v0"
+DEFAULT_ENV = "ILCScara-v0"
 DEFAULT_TRIALS = 100
 DEFAULT_SEEDS = 3
 

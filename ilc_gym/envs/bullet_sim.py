@@ -33,8 +33,10 @@ class BulletSim:
     """
 
     def __init__(self, physics_hz: float, *, gui: bool = False, gravity: float = 9.81) -> None:
-        if gui and sys.platform.startswith("linux") and not (
-            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+        if (
+            gui
+            and sys.platform.startswith("linux")
+            and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
         ):
             # pybullet.connect(GUI) without a display exits the whole process: refuse first
             raise RuntimeError(
@@ -85,14 +87,21 @@ class BulletSim:
         (works headless). Angles in degrees, lengths in m."""
         client = self._live()
         view = client.computeViewMatrixFromYawPitchRoll(
-            cameraTargetPosition=target, distance=distance, yaw=yaw, pitch=pitch, roll=0.0,
+            cameraTargetPosition=target,
+            distance=distance,
+            yaw=yaw,
+            pitch=pitch,
+            roll=0.0,
             upAxisIndex=2,
         )
         projection = client.computeProjectionMatrixFOV(
             fov=fov, aspect=width / height, nearVal=0.05, farVal=10.0
         )
         _, _, rgba, _, _ = client.getCameraImage(
-            width, height, viewMatrix=view, projectionMatrix=projection,
+            width,
+            height,
+            viewMatrix=view,
+            projectionMatrix=projection,
             renderer=pybullet.ER_TINY_RENDERER,
         )
         return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3].copy()

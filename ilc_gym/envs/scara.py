@@ -341,7 +341,11 @@ class ILCScaraEnv(TrialEnv):
             return None
         width, height = self.RENDER_SIZE
         return self._sim.render_rgb(
-            width=width, height=height, target=(0.3, 0.0, 0.38), distance=1.2, yaw=40.0,
+            width=width,
+            height=height,
+            target=(0.3, 0.0, 0.38),
+            distance=1.2,
+            yaw=40.0,
             pitch=-35.0,
         )
 

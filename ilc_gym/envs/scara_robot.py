@@ -158,8 +158,11 @@ class ScaraRobot:
     def set_friction(self, coulomb: np.ndarray) -> None:
         """Coulomb friction per joint (N·m or N): velocity motors with target 0, force F_c."""
         self.sim.client.setJointMotorControlArray(
-            self.body, self.indices, pybullet.VELOCITY_CONTROL,
-            targetVelocities=[0.0] * len(self.indices), forces=[float(f) for f in coulomb],
+            self.body,
+            self.indices,
+            pybullet.VELOCITY_CONTROL,
+            targetVelocities=[0.0] * len(self.indices),
+            forces=[float(f) for f in coulomb],
         )
 
     def reset(self, q0: np.ndarray) -> None:
@@ -226,7 +229,9 @@ class ScaraRobot:
                 t2 = kp2 * (r2 - q2) - kd2 * v2 + f2
                 t3 = kp3 * (r3 - q3) - kd3 * v3 + f3
                 set_control(
-                    body, indices, torque_mode,
+                    body,
+                    indices,
+                    torque_mode,
                     forces=(
                         e0 if t0 > e0 else (-e0 if t0 < -e0 else t0),
                         e1 if t1 > e1 else (-e1 if t1 < -e1 else t1),

@@ -154,7 +154,7 @@ def _fig06(out: Path, identified) -> tuple[Path, float, float | None]:
     full.set_ylabel(r"$|1 - z^5 G|$ (dB)")
     full.set_title("(a) Bode magnitude")
     zoom.set_xlim(10, 18)
-    zoom.set_ylim(-3, 3)
+    zoom.set_ylim(-0.6, 0.4)
     zoom.set_title("(b) zoomed")
     full.legend(fontsize="small")
     fig.suptitle("Fig. 6: learnable bandwidth, γ = 1, l = 5")

@@ -530,7 +530,7 @@ def _campaign_claims(st: _Study, out: Path) -> list[Claim]:
     # Figs. 7/8: output and input profiles of joint 5 (unit-gain, noisy run)
     h = histories[("unit-gain-d-type", 5, True)]
     marks_out = [k for k in (0, 5, 10, 20) if k < h.trials]
-    marks_in = [k for k in (0, 5, 10, 50, 150) if k < h.trials]
+    marks_in = sorted({k for k in (0, 5, 10, 50) if k < h.trials} | {h.trials - 1})
     t = np.arange(h.reference.shape[0]) * DT
     fig = new_figure(10.0, 3.8)
     a_out, a_in = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
@@ -578,10 +578,9 @@ def _campaign_claims(st: _Study, out: Path) -> list[Claim]:
     # Sec. 5: a smaller gain gives a smaller final error (Wirkander & Longman), joint 5
     gains = (0.1, 0.2, 0.4)
     long_n = s.trials_long
-    finals = [
-        float(np.median(st.campaign(st.joint(5), "unit-gain-d-type", long_n, gain=g).rms[-100:]))
-        for g in gains
-    ]
+    runs = [st.campaign(st.joint(5), "unit-gain-d-type", long_n, gain=g) for g in gains]
+    finals = [float(np.median(h.rms[-100:])) for h in runs]
+    earlier = [float(np.median(h.rms[long_n // 2 - 100 : long_n // 2])) for h in runs]
     claims.append(
         Claim(
             "2.16",
@@ -589,7 +588,10 @@ def _campaign_claims(st: _Study, out: Path) -> list[Claim]:
             "A smaller learning gain results in a smaller final error level.",
             f"joint 5, unit-gain D, σ = {s.noise_std:g} rad, median RMS of the last 100 of "
             f"{long_n} iterations: "
-            + ", ".join(f"Γ = {g:g}: {deg(v):.5f}°" for g, v in zip(gains, finals, strict=True)),
+            + ", ".join(f"Γ = {g:g}: {deg(v):.5f}°" for g, v in zip(gains, finals, strict=True))
+            + f" (median of iterations {long_n // 2 - 100}–{long_n // 2 - 1}: "
+            + ", ".join(f"{deg(v):.5f}°" for v in earlier)
+            + f"; noise σ = {deg(s.noise_std):.5f}°)",
             verdict(finals[0] < finals[1] < finals[2], partly=finals[0] < finals[2]),
         )
     )

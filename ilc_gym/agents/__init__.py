@@ -1,5 +1,6 @@
 """Policy-free ILC agents: ``reset(reference, dt) -> command``, ``update(error) -> command``."""
 
+from ilc_gym.agents.catalogue import CATALOGUE, Task, agent_names, make_agent
 from ilc_gym.agents.d_type import (
     ApproxDTypeILC,
     CutoffILC,
@@ -15,6 +16,7 @@ from ilc_gym.agents.ql_filter import QLFilterILC, ql_filter_update
 from ilc_gym.agents.wavelet_tuning import WaveletTuningILC, region_cutoffs, wavelet_tuning_update
 
 __all__ = [
+    "CATALOGUE",
     "ApproxDTypeILC",
     "CutoffILC",
     "DTypeILC",
@@ -23,10 +25,13 @@ __all__ = [
     "PhaseCancelILC",
     "PhaseLeadILC",
     "QLFilterILC",
+    "Task",
     "UnitGainDTypeILC",
     "WaveletTuningILC",
+    "agent_names",
     "cutoff_update",
     "gradient_update",
+    "make_agent",
     "norm_optimal_update",
     "phase_lead_update",
     "ql_filter_update",

@@ -5,7 +5,7 @@ with ``fig.savefig(path)``.
 """
 
 from ilc_gym.plotting.analysis import plot_contraction, plot_norrlof
-from ilc_gym.plotting.campaign import plot_rms
+from ilc_gym.plotting.campaign import plot_rms, stacked_rms
 from ilc_gym.plotting.frequency import (
     plot_convergence,
     plot_phase_compensation,
@@ -29,4 +29,5 @@ __all__ = [
     "plot_phase_compensation",
     "plot_rms",
     "plot_semi_filters",
+    "stacked_rms",
 ]

@@ -349,3 +349,13 @@ def test_pybullet_is_not_asked_for_the_shared_memory_server(monkeypatch):
     monkeypatch.setattr(pybullet, "connect", spy)
     ILCScaraEnv().close()
     assert modes == [pybullet.DIRECT]
+
+
+def test_connecting_prints_nothing_on_stdout(capfd):
+    import gymnasium as gym
+
+    capfd.readouterr()
+    env = gym.make("ILCScara-v0")
+    env.reset(seed=0)
+    env.close()
+    assert capfd.readouterr().out == ""

@@ -15,6 +15,8 @@ import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
+from ilc_gym.envs._quiet import native_stdout_silenced
+
 __all__ = ["BulletSim"]
 
 _ASSETS = "assets"
@@ -46,9 +48,10 @@ class BulletSim:
         self.physics_hz = float(physics_hz)
         self.gravity = float(gravity)
         mode = pybullet.GUI if gui else pybullet.DIRECT
-        self.client: bullet_client.BulletClient | None = bullet_client.BulletClient(
-            connection_mode=mode
-        )
+        with native_stdout_silenced():  # pybullet prints "argv[0]=" on stdout when connecting
+            self.client: bullet_client.BulletClient | None = bullet_client.BulletClient(
+                connection_mode=mode
+            )
         if gui:
             self.client.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0)
         self.reset_world()

@@ -109,10 +109,11 @@ class _Study:
             reference=reference,
         )
 
-    def tuning_readings(self, measure, fb, level, trials, reference=None):
-        """One :class:`Reading` per setting and mapping from ``measure(history, setting)``."""
+    def tuning_readings(self, measure, fb, level, trials, reference=None, *, linear=False):
+        """One :class:`Reading` per setting (``linear``: the eq. 12 ones only) and mapping from
+        ``measure(history, setting)``."""
         readings = []
-        for setting in self.settings:
+        for setting in [self.linear_clean, self.linear] if linear else self.settings:
             for mapping in self.mappings(setting):
                 h = self.tuning(setting, fb, level, mapping, trials, reference)
                 text, ok = measure(h, setting)
@@ -213,7 +214,7 @@ def run(out: str | Path, settings: Settings | None = None, *, progress: bool = F
                 f"bandwidth {fb_sim:.2f} Hz — between the model's 13.65 Hz and the robot's "
                 "15 Hz; the simulator is not the TT3000, so this only checks that a realistic "
                 "loop shifts the band by about a hertz",
-                verdict(13.65 < fb_sim < 16.0, partly=True),
+                verdict(False, partly=13.65 < fb_sim < 16.0),
             )
         )
 
@@ -398,7 +399,7 @@ def run(out: str | Path, settings: Settings | None = None, *, progress: bool = F
             "Sec. IV-B, Experiment 1 (no figure)",
             "With f_b = 17 Hz conventional ILC diverges very quickly while the proposed method "
             "has a monotonic decay of error.",
-            readings=st.tuning_readings(exp1_17, 17.0, 3, n),
+            readings=st.tuning_readings(exp1_17, 17.0, 3, n, linear=True),
         )
     )
     panels = []
@@ -446,8 +447,9 @@ def run(out: str | Path, settings: Settings | None = None, *, progress: bool = F
             f"{half}–{m - 1}: {deg(last):.4f}° (paper: 0.012° and 0.0091°)"
         )
         stable = h.divergence_onset is None
-        improves = np.isfinite(last) and last < 0.95 * first
-        return text, verdict(stable and improves, partly=stable)
+        improves = bool(np.isfinite(last) and last < 0.95 * first)
+        near = bool(np.isfinite(last) and deg(last) <= 1.5 * 0.0091 and deg(first) <= 1.5 * 0.012)
+        return text, verdict(stable and improves and near, partly=stable)
 
     claims.append(
         Claim(
@@ -544,7 +546,8 @@ def run(out: str | Path, settings: Settings | None = None, *, progress: bool = F
     choices = [
         "Band mapping (step 4): 'paper' = m/2^M · f_b as printed, 'hz' = the region's true upper "
         "frequency m/2^M · f_Nyquist capped at f_b (PyWavelets' regions span 0..Nyquist). Both "
-        "readings are shown on eq. 12; the simulator runs 'paper' only (run time).",
+        "readings are shown on eq. 12; the simulator runs 'paper' only, and not the f_b = 17 Hz "
+        "variant of Experiment 1 (run time).",
         f"Measurement noise: σ = 0 and σ = {s.noise_std:g} rad (Gaussian, seed 0) on eq. 12; "
         f"σ = {s.noise_std:g} rad on ILCScara-v0.",
         f"Window width N = {s.window} for every filter (not given in the paper); kernels not "
@@ -558,7 +561,9 @@ def run(out: str | Path, settings: Settings | None = None, *, progress: bool = F
         f"trial {k}; steady state = median RMS over trials {window.start}–{window.stop - 1}.",
         "Verdict rules: 'about the N-th cycle' holds within a factor 2 of N; 'about 10 % better' "
         "holds for a ratio 0.7–1.0 (partly below 0.7); 'much lower/larger' holds above a "
-        "factor 3.",
+        "factor 3; Experiment 2's error levels hold within a factor 1.5 of the paper's and "
+        "an improvement of at least 5 % from the first to the last half (partly: stable only). "
+        "Claims about the TT3000 robot itself can only be partly checked on the simulator.",
     ]
     return write_claims(
         out / "claims.md",

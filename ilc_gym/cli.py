@@ -19,7 +19,10 @@ __all__ = ["build_parser", "main"]
 
 # modules whose register(subparsers) adds subcommands, in the order `--help` lists them
 _COMMAND_MODULES = (
-    "ilc_gym.commands.demo",
+    "ilc_gym.commands.compare",
+    "ilc_gym.commands.bandwidth",
+    "ilc_gym.commands.identify",
+    "ilc_gym.commands.reproduce",
     "ilc_gym.commands.train",
     "ilc_gym.commands.evaluate",
 )

@@ -272,8 +272,9 @@ def test_evaluate_command_writes_tables_and_plots(short_run, tmp_path, capsys):
     } <= names
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert [row["method"] for row in summary["summary"]][:2] == ["learned", "random"]
-    cutoffs = summary["config"]["design_cutoffs_hz"]
-    assert cutoffs["phase-lead"] == pytest.approx(13.65, abs=0.01)  # paper 000: ≈ 13.7 Hz
+    baselines = summary["config"]["baselines"]
+    assert baselines["phase-lead"]["cutoff_hz"] == 15.0  # paper 000 Experiment 1's f_b
+    assert baselines["unit-gain-d-type"]["gain"] == 0.5
     assert len(summary["campaigns"]) == 3 * len(summary["summary"])
 
 
@@ -288,6 +289,10 @@ def test_evaluate_command_writes_tables_and_plots(short_run, tmp_path, capsys):
         (["train", "--algo", "dqn"], "invalid choice: 'dqn'"),
         (["evaluate", "--model", "/no/such/model.zip"], "no such model file"),
         (["evaluate", "--variations", "0"], "--variations must be a positive integer"),
+        (["evaluate", "--baselines", "pid"], "unknown agent 'pid'"),
+        (["evaluate", "--set", "phase-lead.gian=1"], "unknown parameter 'gian'"),
+        (["evaluate", "--set", "d-type.gain=1"], "--set names d-type, which is not among"),
+        (["evaluate", "--set", "phase-lead.gain=-1"], "gain must be positive and finite"),
     ],
 )
 def test_bad_cli_arguments_exit_2_with_a_message(argv, message, capsys):

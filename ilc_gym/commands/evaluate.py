@@ -17,6 +17,7 @@ from typing import Any
 
 import gymnasium as gym
 
+from ilc_gym.commands._args import parse_agent_sets, split_names
 from ilc_gym.commands.train import parse_assignments
 
 DEFAULT_VARIATIONS = 24
@@ -50,6 +51,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         type=int,
         default=DEFAULT_VARIATIONS,
         help=f"held-out variations (default {DEFAULT_VARIATIONS})",
+    )
+    parser.add_argument(
+        "--baselines",
+        help="comma-separated catalogue agents to compare with "
+        "(default phase-lead,wavelet-tuning,unit-gain-d-type; 'none' for none)",
+    )
+    parser.add_argument(
+        "--set",
+        dest="sets",
+        action="append",
+        default=[],
+        metavar="AGENT.PARAM=VALUE",
+        help="override a baseline's parameter (a Python literal); repeatable",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the held-out set")
     parser.add_argument("--out", help="output directory (default results/evaluate-<timestamp>/)")
@@ -85,14 +99,27 @@ def resolve_model(spec: str) -> tuple[Path, Path | None]:
 
 
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from ilc_gym.agents import catalogue
     from ilc_gym.rl import ScheduleEnv, evaluation, training  # importing registers the ids
 
     if args.variations < 1:
         parser.error(f"--variations must be a positive integer, got {args.variations}")
     try:
         overrides = parse_assignments(args.env_kw, "--env-kw")
+        sets = parse_agent_sets(args.sets)
+        if args.baselines is None:
+            names = list(evaluation.BASELINES)
+        elif args.baselines == "none":
+            names = []
+        else:
+            names = split_names(args.baselines, "--baselines")
+        for name in names:
+            catalogue.check_overrides(name, sets.get(name, {}))
     except ValueError as exc:
         parser.error(str(exc))
+    stray = sorted(set(sets) - set(names))
+    if stray:
+        parser.error(f"--set names {', '.join(stray)}, which is not among the baselines")
     config: dict[str, Any] = {"env_id": "ILCLinearSchedule-v0", "env_kwargs": {}, "algo": "ppo"}
     model = None
     if args.model:
@@ -121,15 +148,23 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     out = Path(args.out or f"results/evaluate-{time.strftime('%Y%m%d-%H%M%S')}")
     policy = None if model is None else evaluation.sb3_policy(model)
     try:
+        try:
+            baselines, params = evaluation.hand_designed_agents(env, names, sets)
+            for factory in baselines.values():
+                factory()  # a law rejecting an overridden value says so here
+        except ValueError as exc:
+            parser.error(str(exc))
         result = evaluation.evaluate(
             env,
             policy,
             variations=args.variations,
             seed=args.seed,
+            baselines=baselines,
             progress=not args.no_progress,
         )
     finally:
         env.close()
+    result.config["baselines"] = params
     result.config.update({"env_id": env_id, "model": None if model is None else str(model_path)})
     written = result.write(out)
     print(

@@ -8,13 +8,14 @@ Runs :func:`ilc_gym.rl.training.train` and writes ``config.json``, ``checkpoints
 from __future__ import annotations
 
 import argparse
-import ast
 import inspect
 import time
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+
+from ilc_gym.commands._args import parse_assignment
 
 DEFAULT_ENV = "ILCLinearSchedule-v0"
 DEFAULT_TIMESTEPS = 50_000
@@ -23,18 +24,8 @@ _RESERVED = {"policy", "env", "seed", "verbose", "tensorboard_log"}
 
 
 def parse_assignments(items: list[str], option: str) -> dict[str, Any]:
-    """``key=value`` items → {key: value}; values are Python literals, else plain strings."""
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, text = item.partition("=")
-        key = key.strip()
-        if not sep or not key.isidentifier() or not text.strip():
-            raise ValueError(f"{option} expects key=value, got {item!r}")
-        try:
-            out[key] = ast.literal_eval(text.strip())
-        except (ValueError, SyntaxError):
-            out[key] = text.strip()
-    return out
+    """``key=value`` items → {key: value} (:func:`ilc_gym.commands._args.parse_assignment`)."""
+    return dict(parse_assignment(item, option) for item in items)
 
 
 def _add_kw(parser: argparse.ArgumentParser, flag: str, what: str) -> None:

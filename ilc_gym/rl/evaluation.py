@@ -7,12 +7,13 @@ seed, so every method sees the same plant, reference and measurement-noise seque
 
 - ``"learned"``: the policy's deterministic action in the schedule env;
 - ``"random"``: uniform random actions in [−1, 1] (a seeded generator);
-- the hand-designed laws, fixed through the campaign and run by :func:`ilc_gym.run_campaign`
-  on the base env, each with its cutoff at its own learnable bandwidth on the family's
-  nominal model (:func:`hand_designed_agents`; paper 000 Experiment 1: "this learnable
-  bandwidth will yield the best learning performance for conventional ILC"):
-  ``"phase-lead"`` (paper 000's conventional ILC), ``"wavelet-tuning"`` (paper 000's cutoff
-  tuning, f_b = the same bandwidth) and ``"unit-gain-d-type"`` (paper 002's all-pass law).
+- the hand-designed laws (:data:`BASELINES`), fixed through the campaign and run by
+  :func:`ilc_gym.run_campaign` on the base env, built by the agent catalogue with its paper
+  defaults for the family's set-up (:func:`hand_designed_agents`; the same agents as
+  ``ilc-gym compare``): ``"phase-lead"`` (paper 000's conventional ILC, γ = 1, l = 5,
+  f_c = f_b = 15 Hz of paper 000 Experiment 1), ``"wavelet-tuning"`` (paper 000's cutoff
+  tuning, the same γ, l, f_b, M = 3) and ``"unit-gain-d-type"`` (paper 002's all-pass law,
+  Γ = 0.5, cutoff at the edge of its learnable band on the family's nominal model).
 
 Each campaign is scored by :func:`ilc_gym.rl.campaign_score` (the schedule env's return), so
 all methods are judged by one rule, including its divergence cut-off.
@@ -30,18 +31,18 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from ilc_gym import analysis
-from ilc_gym.agents import PhaseLeadILC, UnitGainDTypeILC, WaveletTuningILC
+from ilc_gym.agents import catalogue
 from ilc_gym.plotting import plot_relative_rms, plot_schedule
-from ilc_gym.rl.laws import ScheduledPhaseLead
 from ilc_gym.rl.schedule_env import ScheduleEnv, campaign_levels
 from ilc_gym.rl.variations import Variation, held_out
 from ilc_gym.trial import Agent, run_campaign
 
 __all__ = [
+    "BASELINES",
     "Campaign",
     "Evaluation",
     "agent_campaign",
+    "baseline_task",
     "evaluate",
     "hand_designed_agents",
     "policy_campaign",
@@ -86,45 +87,41 @@ class Campaign:
         return float(10.0 ** -self.levels[-1])
 
 
-def hand_designed_agents(env: ScheduleEnv) -> tuple[dict[str, Callable[[], Agent]], dict]:
-    """Factories of the fixed laws compared with the learned schedule, and the cutoffs they
-    were designed with.
+BASELINES = ("phase-lead", "wavelet-tuning", "unit-gain-d-type")
+"""The hand-designed laws :func:`evaluate` compares with by default (catalogue names)."""
 
-    A designer who knows only the family's nominal model sets each law's cutoff at the law's
-    learnable bandwidth on that model (:func:`ilc_gym.analysis.learnable_bandwidth` of the law
-    without its cutoff): ``"phase-lead"`` γ = 1 (paper 000) with the lead, window and
-    normalization of the env's law when it is the phase-lead law (else 5, 21, False);
-    ``"wavelet-tuning"`` the same γ, lead and window with f_b = that bandwidth and M = 3;
-    ``"unit-gain-d-type"`` Γ = 0.5 (paper 002 Sec. 5), α = 0.5, band (1.5 Hz, f_N).
 
-    Returns:
-        ({name: factory}, {name: design cutoff, Hz}).
-    """
-    if env.family is None or not hasattr(env.family, "nominal_plant"):
-        raise ValueError(f"{env.base_env_id}: the variation family has no nominal plant model")
-    plant, dt = env.family.nominal_plant(), env.dt
-    nyquist = 0.5 / dt
-    law = env.law
-    if isinstance(law, ScheduledPhaseLead):
-        lead, window, normalize = law.lead, law.window, law.normalize
-    else:
-        lead, window, normalize = 5, 21, False
-    f_pl = analysis.learnable_bandwidth(plant, gain=1.0, lead=int(np.max(lead)), dt=dt)
-    band = (1.5, nyquist)
-    f_ug = analysis.learnable_bandwidth(
-        plant, compensator=UnitGainDTypeILC(0.5, nyquist, band_hz=band), dt=dt
+def baseline_task(env: ScheduleEnv) -> catalogue.Task:
+    """The catalogue :class:`~ilc_gym.agents.catalogue.Task` of the env's trials: the
+    family's set-up (``"paper-000"`` for both built-in families) and its nominal model, the
+    only plant knowledge a designer has (resolved only if a law's defaults need it)."""
+    family = env.family
+    if family is None:
+        raise ValueError(f"{env.base_env_id}: the hand-designed laws need a variation family")
+    return catalogue.Task(
+        env.dt,
+        env.p,
+        env.n,
+        setup=getattr(family, "setup", None),
+        models=lambda: [family.nominal_plant()] * env.n,
     )
-    agents = {
-        "phase-lead": lambda: PhaseLeadILC(
-            gain=1.0, lead=lead, cutoff_hz=f_pl, window=window, normalize=normalize
-        ),
-        "wavelet-tuning": lambda: WaveletTuningILC(
-            f_pl, level=3, gain=1.0, lead=lead, window=window, normalize=normalize
-        ),
-        "unit-gain-d-type": lambda: UnitGainDTypeILC(0.5, f_ug, band_hz=band),
+
+
+def hand_designed_agents(
+    env: ScheduleEnv,
+    names: Sequence[str] = BASELINES,
+    overrides: Mapping[str, Mapping[str, Any]] | None = None,
+) -> tuple[dict[str, Callable[[], Agent]], dict[str, dict[str, Any]]]:
+    """Factories of the fixed laws ``names`` with the agent catalogue's defaults for the env's
+    set-up (the same agents ``ilc-gym compare`` runs; ``overrides``: {name: {param: value}}),
+    and the parameters each was built with."""
+    task = baseline_task(env)
+    overrides = overrides or {}
+    params = {name: catalogue.default_parameters(name, task, overrides.get(name)) for name in names}
+    factories = {
+        name: (lambda name=name, p=p: catalogue.build_agent(name, p)) for name, p in params.items()
     }
-    cutoffs = {"phase-lead": f_pl, "wavelet-tuning": f_pl, "unit-gain-d-type": f_ug}
-    return agents, {name: float(f) for name, f in cutoffs.items()}
+    return factories, params
 
 
 def policy_campaign(
@@ -276,7 +273,7 @@ class Evaluation:
                 gain,
                 cutoff,
                 [c.groups["reference"] for c in learned],
-                bandwidth_hz=self.config.get("design_cutoffs_hz", {}).get("phase-lead"),
+                bandwidth_hz=_phase_lead_cutoff(self.config),
                 title="learned schedule (joint 0)",
             )
         return figures
@@ -375,6 +372,11 @@ class Evaluation:
         return written
 
 
+def _phase_lead_cutoff(config: dict[str, Any]) -> float | None:
+    cutoff = config.get("baselines", {}).get("phase-lead", {}).get("cutoff_hz")
+    return None if cutoff is None or np.ndim(cutoff) else float(cutoff)
+
+
 def variation_groups(family: Any, description: dict[str, Any]) -> dict[str, str]:
     """The breakdown groups of a variation: its reference family ("raised-cosines(K=2, ...)"
     → "raised-cosines") and whatever ``family.categories(description)`` adds."""
@@ -410,8 +412,8 @@ def evaluate(
     cases = held_out(env.family, variations, seed)
     config: dict[str, Any] = {"variations": variations, "seed": seed, "trials": env.trials}
     if baselines is None:
-        baselines, cutoffs = hand_designed_agents(env)
-        config["design_cutoffs_hz"] = cutoffs
+        baselines, params = hand_designed_agents(env)
+        config["baselines"] = params
     rng = np.random.default_rng(seed)
     methods: list[tuple[str, Callable[[Variation, int, int], Campaign]]] = []
     if policy is not None:

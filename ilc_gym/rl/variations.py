@@ -238,6 +238,9 @@ class LinearTT3000Family(_TaskFamily):
             )
         self.resonance_damping = _check_range(resonance_damping, "resonance_damping")
 
+    setup = "paper-000"
+    """The agent catalogue's set-up of this family (its defaults for the hand-designed laws)."""
+
     def nominal_plant(self) -> signal.dlti:
         """The model a designer knows: eq. 12 (:func:`ilc_gym.plants.tt3000`)."""
         return plants.tt3000()
@@ -324,6 +327,9 @@ class ScaraFamily(_TaskFamily):
         if self.payload_kg[0] < 0 or self.shoulder_friction[0] < 0:
             raise ValueError("payload_kg and shoulder_friction must be non-negative ranges")
         self._nominal_plant: signal.dlti | None = None
+
+    setup = "paper-000"
+    """The agent catalogue's set-up (the robot's shoulder loop is built to resemble eq. 12)."""
 
     def _base(self, kp_factor: float = 1.0) -> dict[str, Any]:
         from ilc_gym.envs.scara_robot import DEFAULT_KP  # pybullet only when the robot is used

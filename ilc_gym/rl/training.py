@@ -207,6 +207,11 @@ def train(
 
     A KeyboardInterrupt (Ctrl-C) stops training; the checkpoints written so far are kept and
     ``train.json`` records the interruption (no ``model.zip`` is written then).
+
+    With ``n_envs > 1`` the workers are started by multiprocessing's forkserver, which
+    re-imports the calling script: call ``train`` from under ``if __name__ == "__main__":``.
+    A run is repeatable: the same arguments give bit-identical weights on the same machine and
+    library versions (checked with ``n_envs=2``).
     """
     cls = _algorithm(algo)
     for name, value in (("timesteps", timesteps), ("checkpoint_every", checkpoint_every)):

@@ -20,5 +20,6 @@ _ENVS = {
 
 for _env_id, _entry_point in _ENVS.items():
     if _env_id not in registry:
-        # one episode is one trial: the step limit of 1 is the contract, not a truncation
+        # no TimeLimit: every step terminates its episode (one trial), so a step limit could
+        # only add a spurious truncation
         register(id=_env_id, entry_point=_entry_point, max_episode_steps=None)

@@ -25,6 +25,7 @@ _ENVS = {
 
 for _env_id, _entry_point in _ENVS.items():
     if _env_id not in registry:
-        # no TimeLimit: every step terminates its episode (one trial), so a step limit could
-        # only add a spurious truncation
+        # no TimeLimit: a trial env's every step terminates its episode (one trial) and the
+        # schedule envs truncate their campaigns themselves, so a step limit could only add a
+        # spurious truncation
         register(id=_env_id, entry_point=_entry_point, max_episode_steps=None)

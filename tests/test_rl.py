@@ -278,6 +278,19 @@ def test_evaluate_command_writes_tables_and_plots(short_run, tmp_path, capsys):
     assert len(summary["campaigns"]) == 3 * len(summary["summary"])
 
 
+def test_sac_option_trains_saves_and_loads_as_sac(tmp_path):
+    argv = f"train --algo sac --timesteps 300 --checkpoint-every 150 --out {tmp_path}"
+    code = main([*argv.split(), "--env-kw", "trials=5", "--no-progress", "--no-tensorboard"])
+    assert code == 0
+    config = load_config(tmp_path)
+    assert config["algo"] == "sac" and config["algo_kwargs"] == {"buffer_size": 100_000}
+    model = load_model(tmp_path / "model.zip")
+    assert type(model).__name__ == "SAC" and model.num_timesteps == 300
+    obs = gym.make("ILCLinearSchedule-v0", trials=5).reset(seed=0)[0]
+    action = model.predict(obs, deterministic=True)[0]
+    assert action.shape == (2,) and np.all(np.abs(action) <= 1)
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [

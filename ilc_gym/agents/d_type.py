@@ -125,6 +125,13 @@ class CutoffILC(ABC):
         )
         return self._command.copy()
 
+    def compensate(self, error: np.ndarray) -> np.ndarray:
+        """Φ e: the learning compensator alone (no gain, no cutoff) applied to a trial's error
+        (p, n) at the dt of the last ``reset``; for laws that schedule Γ and Q around it."""
+        if self._dt is None:
+            raise RuntimeError("call reset(reference, dt) before compensate(error)")
+        return self._compensate(np.asarray(error, dtype=float), self._dt)
+
     # -- frequency domain ------------------------------------------------------------------
     def frequency_response(self, f_hz: np.ndarray, dt: float) -> np.ndarray:
         """Γ·Φ(e^{j2πf dt}) at ``f_hz`` (Hz): (F,), or (F, n) when any parameter is per joint."""

@@ -7,12 +7,20 @@ quoted strings); anything that is not a literal is kept as the plain string, so
 
 from __future__ import annotations
 
+import argparse
 import ast
 import re
 from collections.abc import Iterable
 from typing import Any
 
-__all__ = ["parse_agent_sets", "parse_assignment", "parse_literal", "split_names"]
+__all__ = [
+    "add_repeatable",
+    "parse_agent_sets",
+    "parse_assignment",
+    "parse_assignments",
+    "parse_literal",
+    "split_names",
+]
 
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -32,6 +40,27 @@ def parse_assignment(text: str, option: str) -> tuple[str, Any]:
     if not sep or not _IDENTIFIER.fullmatch(key) or not value.strip():
         raise ValueError(f"{option} expects key=value, got {text!r}")
     return key, parse_literal(value.strip())
+
+
+def parse_assignments(items: Iterable[str], option: str) -> dict[str, Any]:
+    """``key=value`` items → {key: literal value} (``ValueError`` names ``option``)."""
+    return dict(parse_assignment(item, option) for item in items)
+
+
+def add_repeatable(
+    parser: argparse.ArgumentParser, flag: str, help: str, *, metavar: str = "KEY=VALUE"
+) -> None:
+    """A repeatable ``flag`` collecting its values in a list (``--set``, ``--env-kw``, ...);
+    the destination is the flag's name (``--env-kw`` → ``env_kw``; ``--set`` → ``sets``)."""
+    dest = "sets" if flag == "--set" else flag[2:].replace("-", "_")
+    parser.add_argument(
+        flag,
+        dest=dest,
+        action="append",
+        default=[],
+        metavar=metavar,
+        help=f"{help}; repeatable",
+    )
 
 
 def parse_agent_sets(items: Iterable[str]) -> dict[str, dict[str, Any]]:

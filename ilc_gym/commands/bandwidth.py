@@ -22,7 +22,7 @@ import numpy as np
 
 from ilc_gym import analysis, plants
 from ilc_gym.agents import catalogue
-from ilc_gym.commands._args import parse_agent_sets, parse_assignment
+from ilc_gym.commands._args import add_repeatable, parse_agent_sets, parse_assignments
 from ilc_gym.commands._bands import identify_env, report
 from ilc_gym.comparison import task_from_env
 from ilc_gym.plotting import plot_contraction
@@ -46,22 +46,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--lead", type=int, default=5, help="lead, samples (default 5)")
     parser.add_argument("--dt", type=float, help="sampling period, s (default: the plant's)")
     parser.add_argument("--agent", help="a catalogue agent as the learning operator instead")
-    parser.add_argument(
-        "--set",
-        dest="sets",
-        action="append",
-        default=[],
-        metavar="AGENT.PARAM=VALUE",
-        help="override a parameter of --agent; repeatable",
-    )
-    parser.add_argument(
-        "--env-kw",
-        dest="env_kw",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="--env: env keyword argument (a Python literal); repeatable",
-    )
+    add_repeatable(parser, "--set", "override a parameter of --agent", metavar="AGENT.PARAM=VALUE")
+    add_repeatable(parser, "--env-kw", "--env: env keyword argument (a Python literal)")
     parser.add_argument("--out", help="plot file (default results/bandwidth-<plant>.png)")
     parser.set_defaults(func=run, command_parser=parser)
 
@@ -74,7 +60,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         if overrides and set(overrides) != {args.agent}:
             raise ValueError("--set takes parameters of the --agent agent only")
         if args.env is not None:
-            env_kwargs = dict(parse_assignment(item, "--env-kw") for item in args.env_kw)
+            env_kwargs = parse_assignments(args.env_kw, "--env-kw")
             model = identify_env(args.env, env_kwargs, joint=args.joint, order=2, trials=3).model
             name = f"{args.env}-joint{args.joint}"
             dt = analysis.sampling_period(model, args.dt)

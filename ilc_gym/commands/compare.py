@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ilc_gym import comparison
 from ilc_gym.agents import catalogue
-from ilc_gym.commands._args import parse_agent_sets, parse_assignment, split_names
+from ilc_gym.commands._args import add_repeatable, parse_agent_sets, parse_assignments, split_names
 
 DEFAULT_ENV = "ILCScara-v0"
 DEFAULT_TRIALS = 100
@@ -34,22 +34,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
     parser.add_argument("--agents", help="comma-separated agent names (default: all)")
-    parser.add_argument(
+    add_repeatable(
+        parser,
         "--set",
-        dest="sets",
-        action="append",
-        default=[],
+        "override an agent parameter (a Python literal)",
         metavar="AGENT.PARAM=VALUE",
-        help="override an agent parameter (a Python literal); repeatable",
     )
-    parser.add_argument(
+    add_repeatable(
+        parser,
         "--env-kw",
-        dest="env_kw",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help=(
-            "env keyword argument (a Python literal); repeatable. Default measurement noise: "
+        (
+            "env keyword argument (a Python literal). Default measurement noise: "
             f"noise_std={comparison.DEFAULT_NOISE_STD} (seeds differ through it)"
         ),
     )
@@ -81,7 +76,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     try:
         agents = None if args.agents is None else split_names(args.agents, "--agents")
         overrides = parse_agent_sets(args.sets)
-        env_kwargs = dict(parse_assignment(item, "--env-kw") for item in args.env_kw)
+        env_kwargs = parse_assignments(args.env_kw, "--env-kw")
     except ValueError as exc:
         parser.error(str(exc))
     out = Path(args.out) if args.out else Path("results") / time.strftime("compare-%Y%m%d-%H%M%S")

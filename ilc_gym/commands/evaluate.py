@@ -17,8 +17,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from ilc_gym.commands._args import parse_agent_sets, split_names
-from ilc_gym.commands.train import parse_assignments
+from ilc_gym.commands._args import add_repeatable, parse_agent_sets, parse_assignments, split_names
 
 DEFAULT_VARIATIONS = 24
 
@@ -38,13 +37,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="model .zip or training folder (default: none, the baselines only)",
     )
     parser.add_argument("--env", help="schedule env id (default: the training run's)")
-    parser.add_argument(
-        "--env-kw",
-        dest="env_kw",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a schedule-env keyword argument (a Python literal); repeatable",
+    add_repeatable(
+        parser, "--env-kw", "override a schedule-env keyword argument (a Python literal)"
     )
     parser.add_argument(
         "--variations",
@@ -57,13 +51,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="comma-separated catalogue agents to compare with "
         "(default phase-lead,wavelet-tuning,unit-gain-d-type; 'none' for none)",
     )
-    parser.add_argument(
+    add_repeatable(
+        parser,
         "--set",
-        dest="sets",
-        action="append",
-        default=[],
+        "override a baseline's parameter (a Python literal)",
         metavar="AGENT.PARAM=VALUE",
-        help="override a baseline's parameter (a Python literal); repeatable",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the held-out set")
     parser.add_argument("--out", help="output directory (default results/evaluate-<timestamp>/)")

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ilc_gym import identify
-from ilc_gym.commands._args import parse_assignment
+from ilc_gym.commands._args import add_repeatable, parse_assignments
 from ilc_gym.commands._bands import identify_env, report
 from ilc_gym.plotting import plot_contraction
 
@@ -37,14 +37,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--trials", type=int, default=3, help="excitation trials, default 3")
     parser.add_argument("--gain", type=float, default=1.0, help="learning gain (default 1)")
     parser.add_argument("--lead", type=int, default=5, help="lead, samples (default 5)")
-    parser.add_argument(
-        "--env-kw",
-        dest="env_kw",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="env keyword argument (a Python literal); repeatable",
-    )
+    add_repeatable(parser, "--env-kw", "env keyword argument (a Python literal)")
     parser.add_argument("--out", help="plot file (default results/identify-<env>-joint<j>.png)")
     parser.set_defaults(func=run, command_parser=parser)
 
@@ -85,7 +78,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     if args.lead < 0:
         parser.error(f"--lead must be a non-negative number of samples, got {args.lead}")
     try:
-        env_kwargs = dict(parse_assignment(item, "--env-kw") for item in args.env_kw)
+        env_kwargs = parse_assignments(args.env_kw, "--env-kw")
         result = identify_env(
             args.env, env_kwargs, joint=args.joint, order=args.order, trials=args.trials
         )

@@ -11,32 +11,15 @@ import argparse
 import inspect
 import time
 from pathlib import Path
-from typing import Any
 
 import gymnasium as gym
 
-from ilc_gym.commands._args import parse_assignment
+from ilc_gym.commands._args import add_repeatable, parse_assignments
 
 DEFAULT_ENV = "ILCLinearSchedule-v0"
 DEFAULT_TIMESTEPS = 50_000
 _RESERVED = {"policy", "env", "seed", "verbose", "tensorboard_log"}
 """Algorithm arguments ``train`` sets itself (not accepted in --algo-kw)."""
-
-
-def parse_assignments(items: list[str], option: str) -> dict[str, Any]:
-    """``key=value`` items → {key: value} (:func:`ilc_gym.commands._args.parse_assignment`)."""
-    return dict(parse_assignment(item, option) for item in items)
-
-
-def _add_kw(parser: argparse.ArgumentParser, flag: str, what: str) -> None:
-    parser.add_argument(
-        flag,
-        dest=flag[2:].replace("-", "_"),
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help=f"{what} (a Python literal); repeatable",
-    )
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -62,8 +45,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--checkpoint-every", type=int, default=10_000, help="steps between checkpoints"
     )
     parser.add_argument("--out", help="output directory (default results/train-<timestamp>/)")
-    _add_kw(parser, "--env-kw", "schedule-env keyword argument, e.g. trials=50")
-    _add_kw(parser, "--algo-kw", "stable-baselines3 hyperparameter, e.g. n_steps=512")
+    add_repeatable(
+        parser, "--env-kw", "schedule-env keyword argument (a Python literal), e.g. trials=50"
+    )
+    add_repeatable(
+        parser, "--algo-kw", "stable-baselines3 hyperparameter (a Python literal), e.g. n_steps=512"
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--no-tensorboard", action="store_true", help="no TensorBoard logs")
     parser.set_defaults(func=run, command_parser=parser)

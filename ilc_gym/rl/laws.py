@@ -99,7 +99,7 @@ class ScheduledPhaseLead:
 
 class ScheduledCutoffILC:
     """Paper 002's u_{j+1} = Q_j(u_j + Γ_j Φ e_j) with Γ_j and the cutoff of Q_j given anew at
-    every update (Φ and Q are the agent's own: :meth:`CutoffILC._compensate` and
+    every update (Φ and Q are the agent's own: :meth:`CutoffILC.compensate` and
     :func:`ilc_gym.agents.cutoff_update`).
 
     Args:
@@ -147,7 +147,7 @@ class ScheduledCutoffILC:
         """u_{j+1} = Q(u_j + Γ Φ e_j) with this trial's ``gain`` (n,) and ``cutoff_hz`` (n,)."""
         if self._command is None:
             raise RuntimeError("ScheduledCutoffILC.update() called before reset()")
-        compensated = self._compensator._compensate(np.asarray(error, dtype=float), self._dt)
+        compensated = self._compensator.compensate(error)
         self._command = cutoff_update(self._command, compensated, gain, cutoff_hz, self._dt)
         return self._command.copy()
 

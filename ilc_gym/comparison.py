@@ -38,8 +38,10 @@ import gymnasium as gym
 import numpy as np
 from scipy import signal
 
+from ilc_gym import dsp
 from ilc_gym.agents import catalogue
 from ilc_gym.plotting.campaign import plot_rms, stacked_rms
+from ilc_gym.serialization import json_default
 from ilc_gym.trial import History, run_campaign
 
 __all__ = [
@@ -81,18 +83,8 @@ def high_frequency_energy(command: np.ndarray, dt: float, above_hz: float) -> fl
     u_hf keeps the DFT bins of the p-sample trial with frequency f_k = k/(p·dt) > ``above_hz``;
     by Parseval its energy is dt/p · Σ_{|f_k| > above_hz} |U_k|² over the two-sided spectrum.
     """
-    u = np.asarray(command, dtype=float)
-    if u.ndim == 1:
-        u = u[:, None]
-    p = u.shape[0]
-    spectrum = np.fft.rfft(u, axis=0)
-    freqs = np.fft.rfftfreq(p, dt)
-    weight = np.full(freqs.shape, 2.0)  # each positive bin stands for ±f
-    weight[0] = 1.0
-    if p % 2 == 0:
-        weight[-1] = 1.0  # the Nyquist bin is its own mirror
-    keep = freqs > above_hz
-    return float(dt / p * np.sum(weight[keep, None] * np.abs(spectrum[keep]) ** 2))
+    freqs, energy = dsp.dft_bin_energy(command, dt)
+    return float(np.sum(energy[freqs > above_hz]))
 
 
 def trials_to_fraction(rms: np.ndarray, fraction: float = 0.1) -> int | None:
@@ -272,7 +264,7 @@ class Comparison:
             ],
         }
         written["summary.json"] = out / "summary.json"
-        written["summary.json"].write_text(json.dumps(document, indent=2, default=_jsonable))
+        written["summary.json"].write_text(json.dumps(document, indent=2, default=json_default))
         for name, r in self.runs.items():
             for s, h in zip(r.seeds, r.histories, strict=True):
                 key = f"history_{name}_seed{s}.npz"
@@ -318,14 +310,6 @@ class Comparison:
 
         rule = "  ".join("-" * w for w in widths)
         return "\n".join([fmt(header), rule, *(fmt(r) for r in lines)])
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return repr(value)
 
 
 def make_env(env_id: str, env_kwargs: Mapping[str, Any] | None = None) -> gym.Env:

@@ -24,6 +24,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from ilc_gym.serialization import json_default
+
 __all__ = ["Agent", "History", "divergence_onset", "run_campaign"]
 
 
@@ -118,7 +120,7 @@ class History:
             dt=np.float64(self.dt),
             trial_seconds=self.trial_seconds,
             interrupted=np.bool_(self.interrupted),
-            metadata=np.str_(json.dumps(self.metadata, default=_jsonable)),
+            metadata=np.str_(json.dumps(self.metadata, default=json_default)),
         )
         return path
 
@@ -162,14 +164,6 @@ class History:
                     ]
                 )
         return path
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return repr(value)
 
 
 def run_campaign(

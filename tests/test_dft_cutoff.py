@@ -46,3 +46,18 @@ def test_dft_filter_applies_a_per_bin_response():
     message = "response must have 501 bins for a 1000-sample trial, got 3"
     with pytest.raises(ValueError, match=re.escape(message)):
         dsp.dft_filter(_tone(7), np.ones(3))
+
+
+@pytest.mark.parametrize("p", [100, 101])
+def test_bin_energy_sums_to_the_signal_energy_and_locates_a_sinusoid(p):
+    dt = 0.01
+    rng = np.random.default_rng(p)
+    x = rng.normal(size=(p, 2))
+    freqs, energy = dsp.dft_bin_energy(x, dt)
+    assert energy.shape == freqs.shape == (p // 2 + 1,)
+    assert energy.sum() == pytest.approx(np.sum(x**2) * dt, rel=1e-12)  # Parseval
+    t = np.arange(p) * dt
+    tone = 0.3 * np.sin(2 * np.pi * 20.0 * t)  # 20 Hz is bin 20 (p = 100) / near it (p = 101)
+    freqs, energy = dsp.dft_bin_energy(tone, dt)
+    assert freqs[np.argmax(energy)] == pytest.approx(20.0, abs=0.5)
+    assert energy.sum() == pytest.approx(np.sum(tone**2) * dt, rel=1e-12)

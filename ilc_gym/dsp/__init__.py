@@ -8,7 +8,13 @@ from ilc_gym.dsp.allpass import (
     reciprocal,
     sections,
 )
-from ilc_gym.dsp.dft import dft_filter, dft_frequencies, dft_lowpass, dft_lowpass_response
+from ilc_gym.dsp.dft import (
+    dft_bin_energy,
+    dft_filter,
+    dft_frequencies,
+    dft_lowpass,
+    dft_lowpass_response,
+)
 from ilc_gym.dsp.inverse import inverse
 from ilc_gym.dsp.lead import lead_shift
 from ilc_gym.dsp.noncausal import NoncausalFilter, as_filter
@@ -49,6 +55,7 @@ __all__ = [
     "check_mode",
     "check_wavelet",
     "check_window",
+    "dft_bin_energy",
     "dft_filter",
     "dft_frequencies",
     "dft_lowpass",

@@ -12,12 +12,37 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["dft_filter", "dft_frequencies", "dft_lowpass", "dft_lowpass_response"]
+__all__ = [
+    "dft_bin_energy",
+    "dft_filter",
+    "dft_frequencies",
+    "dft_lowpass",
+    "dft_lowpass_response",
+]
 
 
 def dft_frequencies(p: int, dt: float) -> np.ndarray:
     """The one-sided DFT bin frequencies f_k = k/(p·dt), Hz, shape (⌊p/2⌋ + 1,)."""
     return np.fft.rfftfreq(p, dt)
+
+
+def dft_bin_energy(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The energy of ``x`` (p,) or (p, n) in each one-sided DFT bin, summed over channels.
+
+    Returns (f_k, E_k), both (⌊p/2⌋ + 1,): E_k = dt/p · w_k · Σ_channels |X_k|², w_k = 2 for the
+    bins that stand for ±f_k and 1 for DC and (p even) the Nyquist bin, so Σ_k E_k = ∫ x² dt
+    (Parseval; unit² · s). The energy of the part of x in a band is the sum over its bins.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 1:
+        x = x[:, None]
+    p = x.shape[0]
+    weight = np.full(p // 2 + 1, 2.0)
+    weight[0] = 1.0
+    if p % 2 == 0:
+        weight[-1] = 1.0
+    power = np.sum(np.abs(np.fft.rfft(x, axis=0)) ** 2, axis=1)
+    return dft_frequencies(p, dt), dt / p * weight * power
 
 
 def dft_filter(x: np.ndarray, response: np.ndarray) -> np.ndarray:

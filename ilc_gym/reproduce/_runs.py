@@ -10,6 +10,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from ilc_gym import dsp
 from ilc_gym.trial import History, run_campaign
 
 __all__ = ["Runner", "Setting", "band_power", "deg", "onset_text"]
@@ -82,12 +83,6 @@ def onset_text(history: History) -> str:
 def band_power(x: np.ndarray, dt: float, band_hz: tuple[float, float]) -> float:
     """Power Σ|X_k|²/p² (two-sided, per channel summed) of the DFT bins of ``x`` (p, n) inside
     ``band_hz`` (inclusive)."""
-    x = np.asarray(x, dtype=float)
-    if x.ndim == 1:
-        x = x[:, None]
-    p = x.shape[0]
-    spectrum = np.fft.rfft(x, axis=0)
-    f = np.fft.rfftfreq(p, dt)
-    inside = (f >= band_hz[0]) & (f <= band_hz[1])
-    weight = np.where((f > 0) & (f < 0.5 / dt), 2.0, 1.0)
-    return float(np.sum(weight[inside, None] * np.abs(spectrum[inside]) ** 2) / p**2)
+    freqs, energy = dsp.dft_bin_energy(x, dt)
+    inside = (freqs >= band_hz[0]) & (freqs <= band_hz[1])
+    return float(np.sum(energy[inside]) / (np.shape(x)[0] * dt))  # energy / trial duration

@@ -35,6 +35,7 @@ from ilc_gym.agents import catalogue
 from ilc_gym.plotting import plot_relative_rms, plot_schedule
 from ilc_gym.rl.schedule_env import ScheduleEnv, campaign_levels
 from ilc_gym.rl.variations import Variation, held_out
+from ilc_gym.serialization import json_default
 from ilc_gym.trial import Agent, run_campaign
 
 __all__ = [
@@ -363,7 +364,7 @@ class Evaluation:
                 for c in self.campaigns
             ],
         }
-        path.write_text(json.dumps(payload, indent=2, default=_jsonable))
+        path.write_text(json.dumps(payload, indent=2, default=json_default))
         written.append(path)
         for name, fig in self.figures().items():
             path = out / f"{name}.png"
@@ -384,14 +385,6 @@ def variation_groups(family: Any, description: dict[str, Any]) -> dict[str, str]
     if hasattr(family, "categories"):
         groups.update(family.categories(description))
     return groups
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    return repr(value)
 
 
 def evaluate(

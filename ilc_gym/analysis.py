@@ -341,11 +341,18 @@ def learning_matrix(agent: Any, p: int, dt: float) -> np.ndarray:
 class LiftedCheck:
     """The finite-trial error map M = I − G L (p × p) of u_{j+1} = u_j + L e_j.
 
-    ``sigma_max`` < 1: the error's 2-norm decreases monotonically from every initial error;
-    ``spectral_radius`` < 1: the error converges (possibly after a large transient).
+    A plant with relative degree d (its first d Markov parameters are zero: the output at
+    k < d cannot see the input) leaves e(0..d−1) unchanged by any law; those rows of M are unit
+    rows and put an eigenvalue 1 in M whatever L is. The verdicts are therefore taken on the
+    reachable block M[d:, d:] = I − G[d:, :] L[:, d:], which maps e(d..p−1) to itself:
+
+    ``sigma_max`` < 1: the reachable error's 2-norm decreases monotonically from every initial
+    error; ``spectral_radius`` < 1: it converges (possibly after a large transient).
+    ``matrix`` is the whole M, ``relative_degree`` is d.
     """
 
     matrix: np.ndarray
+    relative_degree: int
     sigma_max: float
     spectral_radius: float
 
@@ -370,9 +377,16 @@ def lifted_check(plant: Any, learning: Any, p: int, *, dt: float | None = None) 
         lmat = learning
     else:
         lmat = learning_matrix(learning, p, dt_eff)
+    markov = g[:, 0]
+    reachable = np.flatnonzero(markov != 0.0)
+    if reachable.size == 0:
+        raise ValueError(f"the plant's first {p} Markov parameters are all zero")
+    d = int(reachable[0])
     m = np.eye(p) - g @ lmat
+    block = m[d:, d:]
     return LiftedCheck(
         matrix=m,
-        sigma_max=float(np.linalg.norm(m, 2)),
-        spectral_radius=float(np.max(np.abs(np.linalg.eigvals(m)))),
+        relative_degree=d,
+        sigma_max=float(np.linalg.norm(block, 2)),
+        spectral_radius=float(np.max(np.abs(np.linalg.eigvals(block)))),
     )

@@ -110,8 +110,23 @@ def test_lifted_check_of_a_static_gain_and_a_probed_agent():
     check = analysis.lifted_check(plants.tt3000(), Lead1(), p)
     g = plants.markov_matrix(plants.tt3000(), p)
     np.testing.assert_allclose(check.matrix, np.eye(p) - g @ expected)
-    # relative degree 1: the output at k = 0 cannot be changed, so e(0) is a fixed mode
-    assert check.spectral_radius == pytest.approx(1.0) and not check.converges
+    # relative degree 1: e(0) cannot be changed, its unit row is left out of the verdicts
+    assert check.relative_degree == 1
+    assert np.abs(np.linalg.eigvals(check.matrix)).max() == pytest.approx(1.0)
+    block = np.eye(p - 1) - g[1:, :] @ expected[:, 1:]
+    assert check.sigma_max == pytest.approx(np.linalg.norm(block, 2))
+    assert check.spectral_radius == pytest.approx(np.abs(np.linalg.eigvals(block)).max())
+    assert check.converges  # lead 1 learns eq. 12's reachable samples
+
+
+def test_lifted_check_separates_convergence_from_monotone_decay():
+    # γ = 3 on eq. 12 with lead 1: |1 − γ z G| > 1 at DC (1 − 3·0.949 = −1.85), so the error
+    # norm grows; but the reachable block is triangular with diagonal 1 − γ·h(1) = 0.93, so on
+    # a finite trial it still converges in the end (the classic lifted-ILC result)
+    check = analysis.lifted_check(plants.tt3000(), 3.0 * np.eye(40, k=1), 40)
+    assert check.spectral_radius == pytest.approx(1 - 3.0 * 0.02277)
+    assert check.converges and not check.monotone
+    assert check.sigma_max > 1.5
 
 
 @pytest.mark.parametrize(

@@ -64,10 +64,13 @@ def test_error_decreases_monotonically_under_50_percent_model_mismatch(name, ref
 def test_lifted_error_map_under_mismatch_is_a_contraction_after_the_delay_sample(name):
     """M = I − G·L on a finite trial: the first error sample (relative degree 1) is fixed,
     ‖M‖ on the remaining samples is < 1, so ‖e‖ decreases from every initial error."""
-    m = analysis.lifted_check(MISMATCHED, laws(MODEL)[name], 80, dt=DT).matrix
+    check = analysis.lifted_check(MISMATCHED, laws(MODEL)[name], 80, dt=DT)
+    m = check.matrix
     np.testing.assert_array_equal(m[0], np.eye(80)[0])
     np.testing.assert_allclose(m[1:, 0], 0.0, atol=1e-12)
-    assert np.linalg.norm(m[1:, 1:], 2) < 1.0
+    assert check.relative_degree == 1
+    assert check.sigma_max == pytest.approx(np.linalg.norm(m[1:, 1:], 2))
+    assert check.monotone
 
 
 def test_monotone_check_fails_for_a_mismatch_outside_the_theory():

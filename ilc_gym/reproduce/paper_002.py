@@ -118,6 +118,31 @@ def _response(zpk: signal.ZerosPolesGain, f: np.ndarray) -> np.ndarray:
     return signal.freqz_zpk(zpk.zeros, zpk.poles, zpk.gain, worN=f, fs=1.0 / zpk.dt)[1]
 
 
+def _save_curves(
+    path: Path,
+    f: np.ndarray,
+    curves: dict[str, np.ndarray],
+    *,
+    ylabel: str,
+    title: str,
+    loglog: bool,
+) -> None:
+    """Curves against frequency (log axis; log magnitude too with ``loglog``), the second and
+    later ones dashed, written to ``path``."""
+    fig = new_figure(6.4, 4.0)
+    ax = fig.add_subplot()
+    plot = ax.loglog if loglog else ax.semilogx
+    for i, (label, values) in enumerate(curves.items()):
+        plot(f, values, "-" if i == 0 else "--", label=label)
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+
+
 def _filters_claims(st: _Study, out: Path) -> list[Claim]:
     unit = st.agent(5, "unit-gain-d-type")
     approx = st.agent(5, "approx-d-type")
@@ -172,31 +197,25 @@ def _filters_claims(st: _Study, out: Path) -> list[Claim]:
             verdict(phase_gap < 5.0),
         ),
     ]
-    fig = new_figure(6.4, 4.0)
-    ax = fig.add_subplot()
-    ax.semilogx(f, d1_phase, label="approximate D, α = 1")
-    ax.semilogx(f, allpass_phase, "--", label="all-pass D_N/D_N(−s), α = 0.5")
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("phase (deg)")
-    ax.set_title("Fig. 10: phase of the approximate D and of the all-pass D")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small")
-    fig.tight_layout()
-    fig.savefig(out / "fig10_phase.png", dpi=80)
+    _save_curves(
+        out / "fig10_phase.png",
+        f,
+        {"approximate D, α = 1": d1_phase, "all-pass D_N/D_N(−s), α = 0.5": allpass_phase},
+        ylabel="phase (deg)",
+        title="Fig. 10: phase of the approximate D and of the all-pass D",
+        loglog=False,
+    )
 
     s_mag = 2 * np.pi * f
     d1_mag = np.abs(_response(d1, f))
-    fig = new_figure(6.4, 4.0)
-    ax = fig.add_subplot()
-    ax.loglog(f, d1_mag, label="approximate s (D_N, α = 1)")
-    ax.loglog(f, s_mag, "--", label="s")
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("magnitude")
-    ax.set_title("Fig. 11: magnitude of the approximate s and of s")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small")
-    fig.tight_layout()
-    fig.savefig(out / "fig11_magnitude.png", dpi=80)
+    _save_curves(
+        out / "fig11_magnitude.png",
+        f,
+        {"approximate s (D_N, α = 1)": d1_mag, "s": s_mag},
+        ylabel="magnitude",
+        title="Fig. 11: magnitude of the approximate s and of s",
+        loglog=True,
+    )
     low, high = int(np.argmin(np.abs(f - 1.0))), len(f) - 1
     bins = np.fft.rfftfreq(1000, DT)[1:]
     conventional = st.agent(5, "d-type")

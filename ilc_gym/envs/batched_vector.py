@@ -86,7 +86,7 @@ class BatchedScaraVectorEnv(TrialVectorEnv):
 
     Spaces, ``envs``, ``reset`` and ``step``: :class:`~ilc_gym.envs.trial_vector.TrialVectorEnv`.
     ``world`` is the :class:`~ilc_gym.envs.batched.BatchedScaraWorld`; ``bit_identical``
-    is false with Coulomb friction (:func:`~ilc_gym.envs.batched.exact_batch`).
+    is false when a sub-env has Coulomb friction (:func:`~ilc_gym.envs.batched.exact_batch`).
     """
 
     def __init__(
@@ -112,9 +112,6 @@ class BatchedScaraVectorEnv(TrialVectorEnv):
         except Exception:
             self.world.close()
             raise
-        self.bit_identical = exact_batch(kwargs) and all(
-            exact_batch(dict(extra)) for extra in (per_env_kwargs or ())
-        )
 
     def _before_reset(self) -> None:
         if self.world.needs_reload or any(env._needs_reload for env in self.envs):
@@ -124,9 +121,17 @@ class BatchedScaraVectorEnv(TrialVectorEnv):
                 env._needs_reload = False
                 env._ready = False
 
-    def _run_batch(self, applied: list[np.ndarray]) -> None:
+    def _exact(self, options: dict[str, Any]) -> bool:
+        return exact_batch(options)
+
+    def _run_batch(self, applied: list[np.ndarray | None]) -> None:
         targets, feedforward = [], []
         for env, command in zip(self.envs, applied, strict=True):
+            if command is None:  # no trial: the copy rests at its start, its PD holding it
+                env.robot.reset(env._start)
+                targets.append(np.tile(env._start, (env.reference.shape[0], 1)))
+                feedforward.append(np.zeros_like(targets[-1]))
+                continue
             target, ff = env._trial_inputs(command)
             targets.append(target)
             feedforward.append(np.zeros_like(target) if ff is None else ff)

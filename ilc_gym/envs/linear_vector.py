@@ -83,10 +83,12 @@ class LinearVectorEnv(TrialVectorEnv):
     ) -> None:
         self._build(num_envs, lambda k, options: LinearCopyEnv(**options), kwargs, per_env_kwargs)
 
-    def _run_batch(self, applied: list[np.ndarray]) -> None:
+    def _run_batch(self, applied: list[np.ndarray | None]) -> None:
         groups: dict[tuple[bytes, bytes], list[int]] = {}
         shared = {}
         for k, env in enumerate(self.envs):
+            if applied[k] is None:
+                continue
             model = _shared_model(env.trial_models())
             if model is None:
                 env.prepared = ILCLinearEnv._simulate(env.trial_models(), applied[k])

@@ -22,6 +22,12 @@ reset raises ``gymnasium.error.ResetNeeded``, as the single env does. This keeps
 ``info`` is Gymnasium's vector form: a dict of arrays with one row per sub-env and a boolean
 mask ``_key`` per key (``VectorEnv._add_info``), the same as ``SyncVectorEnv`` builds from the
 single envs' infos.
+
+Two extras for callers that run campaigns of their own on the sub-envs (the RL baseline's
+batched schedule env, :mod:`ilc_gym.rl.schedule_vec`): :meth:`TrialVectorEnv.rebuild` replaces
+one sub-env by one built with other options (a new episode's plant, reference or noise), and
+:meth:`TrialVectorEnv.step_subset` runs one trial of some sub-envs only (the others are not
+stepped and draw nothing from their random streams).
 """
 
 from __future__ import annotations
@@ -44,10 +50,11 @@ class TrialVectorEnv(gym.vector.VectorEnv):
     """N trial-contract sub-envs stepped together (module docstring).
 
     Subclasses build the sub-envs with :meth:`_build` and implement
-    :meth:`_run_batch`; :meth:`_before_reset` and :meth:`close_extras` are hooks.
-    Attributes: ``envs`` (the sub-envs), ``bit_identical`` (whether sub-env k's trials are
-    bit for bit a single env's; the subclass sets it), the Gymnasium spaces: ``single_*``
-    a sub-env's (p, n) boxes, ``action_space`` / ``observation_space`` their batch (N, p, n).
+    :meth:`_run_batch`; :meth:`_exact`, :meth:`_before_reset` and :meth:`close_extras` are
+    hooks. Attributes: ``envs`` (the sub-envs), ``bit_identical`` (whether every sub-env's
+    trials are bit for bit a single env's, from :meth:`_exact` of each sub-env's options),
+    the Gymnasium spaces: ``single_*`` a sub-env's (p, n) boxes, ``action_space`` /
+    ``observation_space`` their batch (N, p, n).
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -65,7 +72,8 @@ class TrialVectorEnv(gym.vector.VectorEnv):
         same: Callable[[TrialEnv, TrialEnv], bool] = lambda env, first: True,
     ) -> None:
         """Make sub-env k as ``make(k, kwargs | per_env_kwargs[k])`` and set the spaces;
-        ``ValueError`` unless every sub-env has sub-env 0's spaces, dt and ``same``."""
+        ``ValueError`` unless every sub-env has sub-env 0's spaces, dt and ``same``
+        (``make``, ``kwargs`` and ``same`` are kept for :meth:`rebuild`)."""
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         if num_envs < 1:
@@ -77,32 +85,75 @@ class TrialVectorEnv(gym.vector.VectorEnv):
             )
         self.num_envs = int(num_envs)
         self.render_mode = None
+        self._make, self._kwargs, self._same = make, dict(kwargs), same
+        self._options = [
+            {**kwargs, **dict(per_env_kwargs[k] if per_env_kwargs else {})}
+            for k in range(self.num_envs)
+        ]
         self.envs: list[Any] = []
         for k in range(self.num_envs):
-            options = {**kwargs, **dict(per_env_kwargs[k] if per_env_kwargs else {})}
-            self.envs.append(make(k, options))
+            self.envs.append(make(k, self._options[k]))
         first = self.envs[0]
         for k, env in enumerate(self.envs[1:], start=1):
-            if not (
-                env.observation_space == first.observation_space
-                and env.action_space == first.action_space
-                and env.dt == first.dt
-                and same(env, first)
-            ):
-                raise ValueError(
-                    f"sub-env {k} has other spaces, dt or rates than sub-env 0 (every "
-                    "sub-env of a batch must run trials of one shape)"
-                )
+            self._check_like(k, env, first)
+        self.bit_identical = all(self._exact(options) for options in self._options)
         self.single_observation_space = first.observation_space
         self.single_action_space = first.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
 
+    def _check_like(self, k: int, env: TrialEnv, first: TrialEnv) -> None:
+        if not (
+            env.observation_space == first.observation_space
+            and env.action_space == first.action_space
+            and env.dt == first.dt
+            and self._same(env, first)
+        ):
+            raise ValueError(
+                f"sub-env {k} has other spaces, dt or rates than sub-env 0 (every "
+                "sub-env of a batch must run trials of one shape)"
+            )
+
+    def rebuild(self, k: int, per_env_kwargs: dict[str, Any]) -> TrialEnv:
+        """Replace sub-env ``k`` by a new one made with the shared options updated with
+        ``per_env_kwargs`` (as at construction) and return it; it needs a (seeded) reset
+        before its first trial, and ``bit_identical`` is updated. ``ValueError`` when the
+        options are invalid or give other spaces or dt than the other sub-envs; sub-env
+        ``k`` is then rebuilt from its previous options (reset it before its next trial:
+        a robot of a shared world may have taken the failed options' gains)."""
+        if isinstance(k, bool) or not (isinstance(k, (int, np.integer)) and 0 <= k < self.num_envs):
+            raise ValueError(f"k must be a sub-env index 0..{self.num_envs - 1}, got {k!r}")
+        k = int(k)
+        options = {**self._kwargs, **dict(per_env_kwargs)}
+        old = self.envs[k]
+        try:
+            env = self._make(k, options)
+            try:
+                self._check_like(k, env, old)
+            except ValueError:
+                env.close()
+                raise
+        except ValueError:
+            old.close()
+            self.envs[k] = self._make(k, self._options[k])
+            raise
+        old.close()
+        self.envs[k], self._options[k] = env, options
+        self.bit_identical = all(self._exact(o) for o in self._options)
+        return env
+
     # -- what a subclass states -----------------------------------------------------------
-    def _run_batch(self, applied: list[np.ndarray]) -> None:
+    def _run_batch(self, applied: list[np.ndarray | None]) -> None:
         """Run the plant for every sub-env's validated command (p, n) at once, leaving each
-        sub-env's result where its ``_run_trial`` reads it."""
+        sub-env's result where its ``_run_trial`` reads it. An entry ``None`` (only from
+        :meth:`step_subset`): that sub-env runs no trial (its result is not read; a shared
+        world may move its robot, which its next ``reset`` puts back)."""
         raise NotImplementedError
+
+    def _exact(self, options: dict[str, Any]) -> bool:
+        """Whether a sub-env of ``options`` steps bit-identically to a single env (default
+        true)."""
+        return True
 
     def _before_reset(self) -> None:
         """Called at the start of every ``reset`` (e.g. to rebuild a shared world)."""
@@ -145,14 +196,32 @@ class TrialVectorEnv(gym.vector.VectorEnv):
         Returns the errors (N, p, n), rewards (N,), terminations (N,) all True, truncations
         (N,) all False and the vector info. A sub-env not reset raises ``ResetNeeded``; a bad
         command ``ValueError`` naming the sub-env, before any trial runs."""
+        return self.step_subset(actions, np.ones(self.num_envs, dtype=bool))
+
+    def step_subset(
+        self, actions: Any, mask: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """One trial of the sub-envs of ``mask`` ((N,) bool) as :meth:`step` runs them; the
+        others are neither checked nor stepped (their rows of ``actions`` are ignored, their
+        rows of the results are zeros / False and their info masks False). The batched
+        plant call still serves the subset at once."""
         actions = np.asarray(actions)
         if actions.shape[:1] != (self.num_envs,):
             raise ValueError(
                 f"actions must have one command per sub-env, shape {self.action_space.shape}, "
                 f"got {actions.shape}"
             )
-        applied = []
+        if not (
+            isinstance(mask, np.ndarray)
+            and mask.dtype == np.bool_
+            and mask.shape == (self.num_envs,)
+        ):
+            raise ValueError(f"mask must be a bool array of shape ({self.num_envs},)")
+        applied: list[np.ndarray | None] = []
         for k, env in enumerate(self.envs):
+            if not mask[k]:
+                applied.append(None)
+                continue
             if not env._ready:
                 try:
                     env.step(actions[k])
@@ -163,15 +232,14 @@ class TrialVectorEnv(gym.vector.VectorEnv):
             except ValueError as exc:
                 raise ValueError(f"sub-env {k}: {exc}") from None
         self._run_batch(applied)
-        errors = np.empty(self.observation_space.shape)
-        rewards = np.empty(self.num_envs)
+        errors = np.zeros(self.observation_space.shape)
+        rewards = np.zeros(self.num_envs)
         infos: dict[str, Any] = {}
         for k, env in enumerate(self.envs):
-            errors[k], rewards[k], _, _, info = env.step(actions[k])
-            infos = self._add_info(infos, info, k)
-        terminations = np.ones(self.num_envs, dtype=bool)
-        truncations = np.zeros(self.num_envs, dtype=bool)
-        return errors, rewards, terminations, truncations, infos
+            if mask[k]:
+                errors[k], rewards[k], _, _, info = env.step(actions[k])
+                infos = self._add_info(infos, info, k)
+        return errors, rewards, mask.copy(), np.zeros(self.num_envs, dtype=bool), infos
 
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.envs:

@@ -345,10 +345,16 @@ class ScheduleEnv(gym.Env):
         family), taken once when the env is built (models a law needs are identified once)."""
         return self._designer_task
 
+    def base_env_kwargs(self, variation: Variation) -> dict[str, Any]:
+        """The keyword arguments of the base env for ``variation``: ``base_kwargs`` updated
+        with the variation's."""
+        return {**self.base_kwargs, **variation.env_kwargs}
+
     def make_base_env(self, variation: Variation) -> gym.Env:
         """A new base env for ``variation`` (the caller closes it)."""
-        kwargs = {**self.base_kwargs, **variation.env_kwargs}
-        return gym.make(self.base_env_id, disable_env_checker=True, **kwargs)
+        return gym.make(
+            self.base_env_id, disable_env_checker=True, **self.base_env_kwargs(variation)
+        )
 
     def _make_base(self, variation: Variation) -> gym.Env:
         """The base env for ``variation`` (kept when the variation is the one it was built for)."""
@@ -359,6 +365,17 @@ class ScheduleEnv(gym.Env):
         self._base = self.make_base_env(variation)
         self._base_variation = variation
         return self._base
+
+    def release_base(self) -> Variation:
+        """Close the env's own base env and return the variation it was built for: for a
+        runner that runs this env's trials on base envs of its own
+        (:class:`ilc_gym.rl.schedule_vec.BatchedScheduleVecEnv`). ``reset`` builds a new one
+        if it is called again."""
+        variation = self._base_variation
+        if self._base is not None:
+            self._base.close()
+        self._base = None
+        return variation
 
     # -- the action map -----------------------------------------------------------------------
     def schedule(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -404,26 +421,34 @@ class ScheduleEnv(gym.Env):
         return np.clip(out, -1.0, 1.0)
 
     # -- episode ----------------------------------------------------------------------------
-    def _trial(self, command: np.ndarray, first: bool) -> dict[str, Any]:
-        """Run one base-env trial (after the seeded reset for the first, else a plain reset)."""
-        if not first:
-            self._base.reset()
-        error, _, _, _, info = self._base.step(command)
-        self._error = np.asarray(error, dtype=float)
-        return info
-
-    def _observation(self, rms_per_joint: np.ndarray) -> np.ndarray:
-        features = error_features(
-            self._error, self._rms0_joint, self._rms_prev, self.level, self.wavelet
-        )
-        fraction = [self._j / (self.trials - 1)]
-        obs = np.concatenate([features, fraction, self._prev_action])
-        self._rms_prev = rms_per_joint
-        return np.clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)
-
+    # ``reset`` and ``step`` are the phases below run on the env's own base env; a runner that
+    # owns the base envs (:class:`ilc_gym.rl.schedule_vec.BatchedScheduleVecEnv`: the sub-envs
+    # of one native vector env) runs the same phases around its own resets and trials:
+    #   reset: begin_episode → base reset(seed=base_seed) → first_command → trial →
+    #          first_trial_done
+    #   step:  trial_command → base reset() → trial → trial_done
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        variation, base_seed = self.begin_episode(seed=seed, options=options)
+        base = self._make_base(variation)
+        _, base_info = base.reset(seed=base_seed)
+        error, _, _, _, info = base.step(self.first_command(base_info))
+        return self.first_trial_done(error, info)
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        command = self.trial_command(action)
+        self._base.reset()
+        error, _, _, _, info = self._base.step(command)
+        return self.trial_done(error, info)
+
+    def begin_episode(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Variation, int]:
+        """The first phase of ``reset``: seed ``np_random`` (with ``seed``), check the reset
+        options, draw this episode's variation and the base env's seed (or take them from
+        ``options``); returns (variation, base seed). The base env must then be the one of
+        this variation, reset with this seed."""
         super().reset(seed=seed)
         options = dict(options or {})
         unknown = sorted(set(options) - set(_RESET_OPTIONS))
@@ -439,15 +464,28 @@ class ScheduleEnv(gym.Env):
         base_seed = options.get("base_seed")
         if base_seed is None:
             base_seed = int(self.np_random.integers(2**31 - 1))
-        base = self._make_base(variation)
-        _, base_info = base.reset(seed=int(base_seed))
+        self._ready = False
+        self._episode = (variation, int(base_seed))
+        return variation, int(base_seed)
+
+    def first_command(self, base_info: dict[str, Any]) -> np.ndarray:
+        """u_0 (p, n) of the episode from the base env's reset ``info`` (its ``reference``
+        (p, n) and ``dt``, s), which must have the env's trial shape and dt."""
         reference = np.asarray(base_info["reference"], dtype=float)
         if reference.shape != (self.p, self.n) or not np.isclose(base_info["dt"], self.dt):
             raise ValueError(
                 f"the variation changed the trial's shape or dt: {reference.shape}, "
                 f"{base_info['dt']} (expected {(self.p, self.n)}, {self.dt})"
             )
-        info = self._trial(self.law.reset(reference, self.dt), first=True)
+        return self.law.reset(reference, self.dt)
+
+    def first_trial_done(
+        self, error: np.ndarray, info: dict[str, Any]
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """The last phase of ``reset``: its (observation, info) from trial 0's ``error``
+        (p, n) and base-env step ``info`` (``rms``, ``rms_per_joint`` (n,))."""
+        variation, base_seed = self._episode
+        self._error = np.asarray(error, dtype=float)
         self._rms0 = float(info["rms"])
         if not np.isfinite(self._rms0) or self._rms0 <= 0:
             raise ValueError(f"the first trial's RMS must be positive, got {self._rms0}")
@@ -464,15 +502,25 @@ class ScheduleEnv(gym.Env):
             "rms": self._rms0,
             "rms_per_joint": self._rms0_joint.copy(),
             "variation": dict(variation.description),
-            "base_seed": int(base_seed),
+            "base_seed": base_seed,
         }
 
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+    def trial_command(self, action: Any) -> np.ndarray:
+        """The first phase of ``step``: the command u_j (p, n) of the trial that ``action``
+        schedules (``ResetNeeded`` when the campaign is over or not begun)."""
         if not self._ready:
             raise ResetNeeded("ScheduleEnv: call reset() before step() (the campaign is over)")
         gain, cutoff = self.schedule(action)
-        command = self.law.update(self._error, gain=gain, cutoff_hz=cutoff)
-        info = self._trial(command, first=False)
+        self._pending = (gain, cutoff, np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0))
+        return self.law.update(self._error, gain=gain, cutoff_hz=cutoff)
+
+    def trial_done(
+        self, error: np.ndarray, info: dict[str, Any]
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """The last phase of ``step``: its results from trial j's ``error`` (p, n) and base-env
+        step ``info`` (``rms``, ``rms_per_joint`` (n,), ``diverged``)."""
+        gain, cutoff, action = self._pending
+        self._error = np.asarray(error, dtype=float)
         self._j += 1
         rms = float(info["rms"])
         diverged = bool(info["diverged"]) or rms > self.divergence_factor * self._rms0
@@ -483,7 +531,7 @@ class ScheduleEnv(gym.Env):
         reward = (level - self._level) * remaining / (self.trials - 1)
         self._level = level
         self._levels.extend([level] * (remaining if terminated else 1))
-        self._prev_action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        self._prev_action = action
         obs = self._observation(np.asarray(info["rms_per_joint"], dtype=float))
         out = {
             "trial": self._j,
@@ -498,6 +546,15 @@ class ScheduleEnv(gym.Env):
             self._ready = False
             out["score"] = float(np.mean(self._levels))
         return obs, float(reward), terminated, truncated, out
+
+    def _observation(self, rms_per_joint: np.ndarray) -> np.ndarray:
+        features = error_features(
+            self._error, self._rms0_joint, self._rms_prev, self.level, self.wavelet
+        )
+        fraction = [self._j / (self.trials - 1)]
+        obs = np.concatenate([features, fraction, self._prev_action])
+        self._rms_prev = rms_per_joint
+        return np.clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32)
 
     def close(self) -> None:
         if self._base is not None:

@@ -41,7 +41,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"environment steps = trials (default {DEFAULT_TIMESTEPS})",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed (env copy i: seed + i)")
-    parser.add_argument("--n-envs", type=int, default=1, help="parallel env processes")
+    parser.add_argument("--n-envs", type=int, default=1, help="env copies (default 1)")
+    parser.add_argument(
+        "--batched",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help=(
+            "run the --n-envs copies as one batch on the base env's native vector env, in "
+            "this process (default: when n-envs > 1 and the batch is bit-identical to "
+            "separate envs; else one process per copy)"
+        ),
+    )
     parser.add_argument(
         "--checkpoint-every", type=int, default=10_000, help="steps between checkpoints"
     )
@@ -67,6 +77,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     import ilc_gym  # noqa: F401  (registers the env ids)
     from ilc_gym.rl import training
+    from ilc_gym.rl.schedule_vec import batch_problem
 
     for option, value in (
         ("--timesteps", args.timesteps),
@@ -98,6 +109,9 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
             f"{args.env} has a {type(probe.action_space).__name__} action space; "
             "PPO/SAC here need a Box"
         )
+    if args.batched and (problem := batch_problem(probe)) is not None:
+        probe.close()
+        parser.error(f"--batched: {problem}")
     try:  # the algorithm checks its hyperparameters (SB3 asserts): build it once on the probe
         training.ALGORITHMS[args.algo](
             "MlpPolicy", probe, device="cpu", **training.algo_kwargs_for(args.algo, algo_kwargs)
@@ -121,13 +135,15 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         timesteps=args.timesteps,
         seed=args.seed,
         n_envs=args.n_envs,
+        batched=args.batched,
         checkpoint_every=args.checkpoint_every,
         env_kwargs=env_kwargs,
         algo_kwargs=algo_kwargs,
         progress=not args.no_progress,
         tensorboard=False if args.no_tensorboard else None,
     )
-    print(f"{result.timesteps} steps in {result.seconds:.1f} s")
+    how = "one batch" if training.load_config(out)["batched"] else "separate envs"
+    print(f"{result.timesteps} steps in {result.seconds:.1f} s ({how})")
     if result.interrupted:
         kept = result.last_checkpoint or "none (interrupted before the first checkpoint)"
         print(f"interrupted; last checkpoint: {kept}")

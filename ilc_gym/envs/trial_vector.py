@@ -102,13 +102,22 @@ class TrialVectorEnv(gym.vector.VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
 
-    def _check_like(self, k: int, env: TrialEnv, first: TrialEnv) -> None:
-        if not (
-            env.observation_space == first.observation_space
-            and env.action_space == first.action_space
-            and env.dt == first.dt
-            and self._same(env, first)
-        ):
+    def _check_like(self, k: int, env: TrialEnv, first: TrialEnv, bounds: bool = True) -> None:
+        """``ValueError`` unless ``env`` runs trials like ``first``: the same dt, ``same``
+        and spaces (with ``bounds``; else only their shapes and dtypes)."""
+        if bounds:
+            alike = env.observation_space == first.observation_space and (
+                env.action_space == first.action_space
+            )
+        else:
+            alike = all(
+                (a.shape, a.dtype) == (b.shape, b.dtype)
+                for a, b in (
+                    (env.observation_space, first.observation_space),
+                    (env.action_space, first.action_space),
+                )
+            )
+        if not (alike and env.dt == first.dt and self._same(env, first)):
             raise ValueError(
                 f"sub-env {k} has other spaces, dt or rates than sub-env 0 (every "
                 "sub-env of a batch must run trials of one shape)"
@@ -117,10 +126,13 @@ class TrialVectorEnv(gym.vector.VectorEnv):
     def rebuild(self, k: int, per_env_kwargs: dict[str, Any]) -> TrialEnv:
         """Replace sub-env ``k`` by a new one made with the shared options updated with
         ``per_env_kwargs`` (as at construction) and return it; it needs a (seeded) reset
-        before its first trial, and ``bit_identical`` is updated. ``ValueError`` when the
-        options are invalid or give other spaces or dt than the other sub-envs; sub-env
-        ``k`` is then rebuilt from its previous options (reset it before its next trial:
-        a robot of a shared world may have taken the failed options' gains)."""
+        before its first trial, and ``bit_identical`` is updated. Its spaces must have the
+        other sub-envs' shapes and dtypes, not their bounds (a sub-env's command limit and
+        divergence bound may follow its reference): after a rebuild the vector env's spaces
+        are those of construction and each sub-env's own spaces bound its commands and
+        errors. ``ValueError`` when the options are invalid or give other shapes, dt or
+        rates; sub-env ``k`` is then rebuilt from its previous options (reset it before its
+        next trial: a robot of a shared world may have taken the failed options' gains)."""
         if isinstance(k, bool) or not (isinstance(k, (int, np.integer)) and 0 <= k < self.num_envs):
             raise ValueError(f"k must be a sub-env index 0..{self.num_envs - 1}, got {k!r}")
         k = int(k)
@@ -129,7 +141,7 @@ class TrialVectorEnv(gym.vector.VectorEnv):
         try:
             env = self._make(k, options)
             try:
-                self._check_like(k, env, old)
+                self._check_like(k, env, old, bounds=False)
             except ValueError:
                 env.close()
                 raise

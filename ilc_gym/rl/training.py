@@ -1,13 +1,18 @@
 """Training a schedule policy with stable-baselines3 (the engine of ``ilc-gym train``).
 
-``train`` builds ``n_envs`` copies of a schedule env (``SubprocVecEnv`` when ``n_envs > 1``,
-each copy seeded ``seed + i``; the workers ignore Ctrl-C so that the main process alone
-handles it), wraps them in ``VecMonitor`` (episode returns in ``monitor.csv``), and trains PPO
+``train`` builds ``n_envs`` copies of a schedule env, each copy seeded ``seed + i``: with
+``n_envs > 1``, a :class:`~ilc_gym.rl.schedule_vec.BatchedScheduleVecEnv` (the copies' trials
+run as one batch on the base env's native vector env, in this process) when the env allows it
+and the batch is bit-identical to separate envs (``batched=None``, the default; ``True``
+forces it, ``False`` never), else a ``SubprocVecEnv`` (the workers ignore Ctrl-C so that the
+main process alone handles it); one copy is a ``DummyVecEnv``. It wraps them in
+``VecMonitor`` (episode returns in ``monitor.csv``), and trains PPO
 (default) or SAC with stable-baselines3's default hyperparameters except
 :data:`DEFAULT_ALGO_KWARGS`, unless ``algo_kwargs`` overrides them. Under ``out`` it writes
 
 - ``config.json`` at the start: env id and kwargs, algorithm and hyperparameters, seed,
-  ``n_envs``, requested timesteps (what ``ilc-gym evaluate`` needs to rebuild the env);
+  ``n_envs``, ``batched`` (whether the copies ran as one batch), requested timesteps (what
+  ``ilc-gym evaluate`` needs to rebuild the env);
 - ``checkpoints/model_<steps>_steps.zip`` every ``checkpoint_every`` steps, each written to a
   temporary file first and renamed, so an interruption never leaves a truncated checkpoint;
 - ``model.zip``, the final model, when training completes;
@@ -35,6 +40,8 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecMonitor
+
+from ilc_gym.rl.schedule_vec import BatchedScheduleVecEnv, NotBatchable
 
 __all__ = [
     "ALGORITHMS",
@@ -103,20 +110,48 @@ def _make_env(env_id: str, env_kwargs: dict[str, Any], ignore_sigint: bool) -> g
     return gym.make(env_id, **env_kwargs)
 
 
+def _batched_vec_env(
+    env_id: str, n_envs: int, kwargs: dict[str, Any], batched: bool | None
+) -> BatchedScheduleVecEnv | None:
+    """The batched copies, or ``None`` to fall back: ``batched=None`` gives ``None`` for
+    one copy, an env that cannot be batched (:class:`NotBatchable`) or a batch that is not
+    bit-identical; ``True`` raises ``NotBatchable`` instead of falling back."""
+    if batched is False or (batched is None and n_envs == 1):
+        return None
+    fns = [partial(_make_env, env_id, kwargs, False) for _ in range(n_envs)]
+    try:
+        venv = BatchedScheduleVecEnv(fns)
+    except NotBatchable:
+        if batched:
+            raise
+        return None
+    if batched is None and not venv.bit_identical:
+        venv.close()
+        return None
+    return venv
+
+
 def make_vec_env(
     env_id: str,
     n_envs: int = 1,
     seed: int = 0,
     env_kwargs: dict[str, Any] | None = None,
     monitor_file: str | Path | None = None,
+    batched: bool | None = None,
 ) -> VecEnv:
-    """``n_envs`` seeded copies of ``env_id`` in a ``VecMonitor`` (subprocesses when > 1)."""
+    """``n_envs`` seeded copies of ``env_id`` in a ``VecMonitor``: one batch
+    (:class:`~ilc_gym.rl.schedule_vec.BatchedScheduleVecEnv`) or subprocesses when > 1,
+    ``batched`` as in :func:`train` (module docstring)."""
     if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
         raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
+    if batched not in (None, True, False):
+        raise ValueError(f"batched must be None, True or False, got {batched!r}")
     kwargs = dict(env_kwargs or {})
-    subprocess = n_envs > 1
-    fns = [partial(_make_env, env_id, kwargs, subprocess) for _ in range(n_envs)]
-    venv = SubprocVecEnv(fns) if subprocess else DummyVecEnv(fns)
+    venv = _batched_vec_env(env_id, int(n_envs), kwargs, batched)
+    if venv is None:
+        subprocess = n_envs > 1
+        fns = [partial(_make_env, env_id, kwargs, subprocess) for _ in range(n_envs)]
+        venv = SubprocVecEnv(fns) if subprocess else DummyVecEnv(fns)
     venv.seed(seed)
     return VecMonitor(venv, filename=None if monitor_file is None else str(monitor_file))
 
@@ -182,6 +217,7 @@ def train(
     timesteps: int = 50_000,
     seed: int = 0,
     n_envs: int = 1,
+    batched: bool | None = None,
     checkpoint_every: int = 10_000,
     env_kwargs: dict[str, Any] | None = None,
     algo_kwargs: dict[str, Any] | None = None,
@@ -198,7 +234,13 @@ def train(
         algo: ``"ppo"`` or ``"sac"``.
         timesteps: total environment steps (trials), summed over the copies.
         seed: seeds the algorithm and the env copies (copy i: ``seed + i``).
-        n_envs: parallel env copies (``SubprocVecEnv`` when > 1).
+        n_envs: env copies (one batch or a ``SubprocVecEnv`` when > 1).
+        batched: run the copies as one batch on the base env's native vector env
+            (:class:`~ilc_gym.rl.schedule_vec.BatchedScheduleVecEnv`): ``None`` (default)
+            when ``n_envs > 1``, the env allows it and the batch is bit-identical to separate
+            envs (the same training as with ``SubprocVecEnv``), ``True`` always
+            (:class:`~ilc_gym.rl.schedule_vec.NotBatchable` if the env cannot be batched),
+            ``False`` never.
         checkpoint_every: steps between checkpoints.
         env_kwargs: keyword arguments of ``gym.make(env_id, ...)``.
         algo_kwargs: stable-baselines3 hyperparameters overriding :data:`DEFAULT_ALGO_KWARGS`
@@ -212,10 +254,11 @@ def train(
     A KeyboardInterrupt (Ctrl-C) stops training; the checkpoints written so far are kept and
     ``train.json`` records the interruption (no ``model.zip`` is written then).
 
-    With ``n_envs > 1`` the workers are started by multiprocessing's forkserver, which
-    re-imports the calling script: call ``train`` from under ``if __name__ == "__main__":``.
-    A run is repeatable: the same arguments give bit-identical weights on the same machine and
-    library versions (checked with ``n_envs=2``).
+    With ``n_envs > 1`` and no batch, the workers are started by multiprocessing's
+    forkserver, which re-imports the calling script: call ``train`` from under
+    ``if __name__ == "__main__":``. A run is repeatable: the same arguments give
+    bit-identical weights on the same machine and library versions (checked with
+    ``n_envs=2``); a bit-identical batch gives the weights of the unbatched run.
     """
     cls = _algorithm(algo)
     for name, value in (("timesteps", timesteps), ("checkpoint_every", checkpoint_every)):
@@ -227,6 +270,15 @@ def train(
     algo_kwargs = algo_kwargs_for(algo, algo_kwargs)
     if tensorboard is None:
         tensorboard = importlib.util.find_spec("tensorboard") is not None
+    if torch_threads is not None:
+        import torch
+
+        torch.set_num_threads(int(torch_threads))
+
+    start = time.perf_counter()
+    venv = make_vec_env(
+        env_id, n_envs, seed, env_kwargs, monitor_file=out / "monitor.csv", batched=batched
+    )
     config = {
         "env_id": env_id,
         "env_kwargs": env_kwargs,
@@ -234,16 +286,10 @@ def train(
         "algo_kwargs": algo_kwargs,
         "seed": seed,
         "n_envs": n_envs,
+        "batched": isinstance(venv.unwrapped, BatchedScheduleVecEnv),
         "timesteps": timesteps,
     }
     (out / "config.json").write_text(json.dumps(config, indent=2, default=repr))
-    if torch_threads is not None:
-        import torch
-
-        torch.set_num_threads(int(torch_threads))
-
-    start = time.perf_counter()
-    venv = make_vec_env(env_id, n_envs, seed, env_kwargs, monitor_file=out / "monitor.csv")
     callback = _Progress(out / "checkpoints", int(checkpoint_every), int(timesteps), progress)
     model: BaseAlgorithm | None = None
     interrupted = False

@@ -75,7 +75,13 @@ class Variation:
 
 
 class VariationFamily(Protocol):
-    """Draws variations of a base env (see the module docstring)."""
+    """Draws variations of a base env (see the module docstring).
+
+    A family may also say ``batch_exact = True``: every variation it draws runs bit for bit
+    as a single env in the base env's native vector env, so
+    :class:`ilc_gym.rl.schedule_vec.BatchedScheduleVecEnv` equals a ``DummyVecEnv`` on it
+    (a family without the attribute counts as not exact).
+    """
 
     def sample(
         self, rng: np.random.Generator, split: str = "train", index: int | None = None
@@ -241,6 +247,9 @@ class LinearTT3000Family(_TaskFamily):
             )
         self.resonance_damping = _check_range(resonance_damping, "resonance_damping")
 
+    batch_exact = True
+    """Linear plants are filtered bit-identically in ``ILCLinear-v0``'s vector env."""
+
     def nominal(self) -> Variation:
         """Eq. 12 itself, the paper's cosine, no noise."""
         return Variation(
@@ -322,6 +331,12 @@ class ScaraFamily(_TaskFamily):
         )
         if self.payload_kg[0] < 0 or self.shoulder_friction[0] < 0:
             raise ValueError("payload_kg and shoulder_friction must be non-negative ranges")
+
+    @property
+    def batch_exact(self) -> bool:
+        """Whether the batched SCARA world runs every draw bit-identically: only without
+        Coulomb friction (``shoulder_friction = (0, 0)``; see :mod:`ilc_gym.envs.batched`)."""
+        return self.shoulder_friction == (0.0, 0.0)
 
     def _base(self, kp_factor: float = 1.0) -> dict[str, Any]:
         from ilc_gym.envs.scara_robot import DEFAULT_KP  # pybullet only when the robot is used

@@ -125,11 +125,14 @@ class BatchedScaraVectorEnv(TrialVectorEnv):
         return exact_batch(options)
 
     def _run_batch(self, applied: list[np.ndarray | None]) -> None:
+        client, body = self.world.sim.client, self.world.body
         targets, feedforward = [], []
-        for env, command in zip(self.envs, applied, strict=True):
-            if command is None:  # no trial: the copy rests at its start, its PD holding it
-                env.robot.reset(env._start)
-                targets.append(np.tile(env._start, (env.reference.shape[0], 1)))
+        idle: dict[int, list[tuple[float, float]]] = {}
+        for k, (env, command) in enumerate(zip(self.envs, applied, strict=True)):
+            if command is None:  # no trial: the PD holds the copy, its state is put back after
+                idle[k] = [s[:2] for s in client.getJointStates(body, env.robot.indices)]
+                hold = np.array([q for q, _ in idle[k]])
+                targets.append(np.tile(hold, (env.reference.shape[0], 1)))
                 feedforward.append(np.zeros_like(targets[-1]))
                 continue
             target, ff = env._trial_inputs(command)
@@ -141,6 +144,9 @@ class BatchedScaraVectorEnv(TrialVectorEnv):
             self.envs[0]._substeps,
             robots=[env.robot for env in self.envs],
         )
+        for k, state in idle.items():
+            for j, (q, v) in zip(self.envs[k].robot.indices, state, strict=True):
+                client.resetJointState(body, j, q, v)
 
     def close_extras(self, **kwargs: Any) -> None:
         super().close_extras(**kwargs)

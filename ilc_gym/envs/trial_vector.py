@@ -158,8 +158,8 @@ class TrialVectorEnv(gym.vector.VectorEnv):
     def _run_batch(self, applied: list[np.ndarray | None]) -> None:
         """Run the plant for every sub-env's validated command (p, n) at once, leaving each
         sub-env's result where its ``_run_trial`` reads it. An entry ``None`` (only from
-        :meth:`step_subset`): that sub-env runs no trial (its result is not read; a shared
-        world may move its robot, which its next ``reset`` puts back)."""
+        :meth:`step_subset`): that sub-env runs no trial and its state must be as before
+        (a robot of a shared world is held and its state put back)."""
         raise NotImplementedError
 
     def _exact(self, options: dict[str, Any]) -> bool:
@@ -213,10 +213,10 @@ class TrialVectorEnv(gym.vector.VectorEnv):
     def step_subset(
         self, actions: Any, mask: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        """One trial of the sub-envs of ``mask`` ((N,) bool) as :meth:`step` runs them; the
-        others are neither checked nor stepped (their rows of ``actions`` are ignored, their
-        rows of the results are zeros / False and their info masks False). The batched
-        plant call still serves the subset at once."""
+        """One trial of the sub-envs of ``mask`` ((N,) bool) as :meth:`step` runs them, in one
+        batched plant call; the others are neither checked nor stepped and keep their state
+        (a reset one stays ready; their rows of ``actions`` are ignored, their rows of the
+        results are zeros / False and their info masks False)."""
         actions = np.asarray(actions)
         if actions.shape[:1] != (self.num_envs,):
             raise ValueError(

@@ -330,7 +330,7 @@ def test_bad_cli_arguments_exit_2_with_a_message(argv, message, capsys):
 
 
 TRAIN_FOREVER = (
-    "--timesteps 1000000 --n-envs 2 --checkpoint-every 200 --algo-kw n_steps=64 "
+    "--timesteps 1000000 --n-envs 2 --no-batched --checkpoint-every 200 --algo-kw n_steps=64 "
     "--no-progress --no-tensorboard"
 ).split()
 

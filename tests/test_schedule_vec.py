@@ -17,7 +17,7 @@ import ilc_gym  # noqa: F401  (registers the env ids)
 from ilc_gym.cli import main
 from ilc_gym.rl.schedule_vec import BatchedScheduleVecEnv, NotBatchable
 from ilc_gym.rl.training import _batched_vec_env, load_config, make_vec_env, train
-from ilc_gym.rl.variations import ScaraFamily
+from ilc_gym.rl.variations import ScaraFamily, Variation, perturbed_tt3000
 
 torch.set_num_threads(1)
 
@@ -86,21 +86,34 @@ def test_batched_vec_env_equals_a_dummy_vec_env_over_several_episodes(env_id, co
     # the VecEnv API acts on the schedule envs as DummyVecEnv's does
     assert ours.get_attr("trials") == theirs.get_attr("trials") == list(trials[:count])
     assert ours.env_is_wrapped(Monitor) == theirs.env_is_wrapped(Monitor)
+    ours.set_attr("note", "x")
+    assert ours.get_attr("note") == ["x"] * count
     np.testing.assert_array_equal(
         ours.env_method("schedule", np.full(2, 0.5), indices=[0]),
         theirs.env_method("schedule", np.full(2, 0.5), indices=[0]),
     )
-    ours.set_attr("divergence_factor", 1.0001)  # now every non-improving trial terminates
-    theirs.set_attr("divergence_factor", 1.0001)
-    worse = np.ones((count, *ours.action_space.shape), np.float32)  # 2γ₀, 4f₀: too much
-    diverged = 0
-    for _ in range(3):
-        result = ours.step(worse)
-        _assert_same_step(result, theirs.step(worse))
-        diverged += sum(info["diverged"] and not info["TimeLimit.truncated"] for info in result[3])
-    assert diverged > 0  # terminated episodes were reset too
+    if env_id == "ILCLinearSchedule-v0":
+        _assert_divergence_resets_alike(ours, theirs, count)
     ours.close()
     theirs.close()
+
+
+def _assert_divergence_resets_alike(ours, theirs, count):
+    """Reset options, and episodes ended by divergence: γ = 2 on eq. 12 with its DC gain ×1.6
+    (1 − γG < −1; the robot's loops do not diverge so easily)."""
+    stiff = Variation({"plant": perturbed_tt3000(dc_gain_factor=1.6)})
+    for venv in (ours, theirs):
+        venv.env_method("set_wrapper_attr", "trials", 30)  # set_attr would set the wrapper's
+        venv.env_method("set_wrapper_attr", "divergence_factor", 2.0)
+        venv.set_options({"variation": stiff, "base_seed": 3})
+    np.testing.assert_array_equal(ours.reset(), theirs.reset())
+    worse = np.ones((count, *ours.action_space.shape), np.float32)  # 2γ₀, 4f₀ (capped)
+    diverged = np.zeros(count, bool)
+    for _ in range(29):
+        result = ours.step(worse)
+        _assert_same_step(result, theirs.step(worse))
+        diverged |= [i["diverged"] and not i["TimeLimit.truncated"] for i in result[3]]
+    assert diverged.all()  # every env terminated at least once and was reset
 
 
 def test_vec_check_nan_a_bad_action_and_seeded_resets():

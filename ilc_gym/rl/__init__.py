@@ -2,7 +2,8 @@
 and its stable-baselines3 training and evaluation (``ilc-gym train`` / ``ilc-gym evaluate``).
 
 The schedule env imports gymnasium, numpy and the agents; stable-baselines3 is imported by
-:mod:`ilc_gym.rl.training` and :mod:`ilc_gym.rl.evaluation` when they are used, and by
+:mod:`ilc_gym.rl.training`, :mod:`ilc_gym.rl.evaluation` and :mod:`ilc_gym.rl.schedule_vec`
+(N schedule envs on one native vector env, a batched ``VecEnv``) when they are used, and by
 :class:`PolicyAgent` when it loads a policy. Importing this package registers the ``rl:``
 agent names with the catalogue (:mod:`ilc_gym.rl.policy_agent`).
 """

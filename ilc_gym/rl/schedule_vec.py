@@ -122,13 +122,17 @@ class BatchedScheduleVecEnv(DummyVecEnv):
                 raise NotBatchable(f"env {k}: {problem}")
         # sub-env k starts as schedule env k's base env was: built for its probe variation
         self._built_for: list[Variation] = [env.release_base() for env in self.schedules]
-        vector = gym.make_vec(
-            first.base_env_id,
-            num_envs=self.num_envs,
-            vectorization_mode="vector_entry_point",
-            per_env_kwargs=[dict(v.env_kwargs) for v in self._built_for],
-            **first.base_kwargs,
-        ).unwrapped
+        try:
+            vector = gym.make_vec(
+                first.base_env_id,
+                num_envs=self.num_envs,
+                vectorization_mode="vector_entry_point",
+                per_env_kwargs=[dict(v.env_kwargs) for v in self._built_for],
+                **first.base_kwargs,
+            ).unwrapped
+        except Exception:
+            super().close()
+            raise
         if not isinstance(vector, TrialVectorEnv):
             vector.close()
             super().close()

@@ -30,7 +30,8 @@ _ENVS = {
 
 _VECTOR_ENTRY_POINTS = {
     "ILCLinear-v0": "ilc_gym.envs.linear_vector:make_linear_vector",
-    "ILCScara-v0": "ilc_gym.envs.batched_vector:make_scara_vector",
+    "ILCScara-v0": "ilc_gym.envs.batched_vector:BatchedScaraVectorEnv",
+    "ILCArm6-v0": "ilc_gym.envs.batched_arm6:BatchedArm6VectorEnv",
 }
 """Native vector envs (``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``):
 the SCARAs share one physics world (:mod:`ilc_gym.envs.batched_vector`), the linear plants

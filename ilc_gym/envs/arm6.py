@@ -177,8 +177,13 @@ class ILCArm6Env(ManipulatorEnv):
         **options: Any,
     ) -> None:
         """See the class docstring for ``options`` (the shared defaults are
-        :class:`~ilc_gym.envs.manipulator.ManipulatorEnv`'s)."""
-        robot = {"command_scale": command_scale, "servo_delay": servo_delay}
+        :class:`~ilc_gym.envs.manipulator.ManipulatorEnv`'s; ``robot_kwargs``, extra robot
+        keywords, join the servo's)."""
+        robot = {
+            "command_scale": command_scale,
+            "servo_delay": servo_delay,
+            **(options.pop("robot_kwargs", None) or {}),
+        }
         super().__init__(
             reference, joints=joints, duration=duration, dt=dt, robot_kwargs=robot, **options
         )

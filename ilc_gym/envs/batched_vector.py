@@ -1,19 +1,23 @@
-"""The native vector env of ``ILCScara-v0``: N sub-envs whose robots share one physics world.
+"""The native vector envs of the robot envs: N sub-envs whose robots share one physics world.
 
 ``gymnasium.make_vec("ILCScara-v0", num_envs=N, vectorization_mode="vector_entry_point",
-**kwargs)`` returns a :class:`BatchedScaraVectorEnv`. Its sub-env k is an
-:class:`ScaraCopyEnv`, an :class:`~ilc_gym.envs.scara.ILCScaraEnv` whose robot is copy k of
-one :class:`~ilc_gym.envs.batched.BatchedScaraWorld`: every validation, random draw (noise,
+**kwargs)`` returns a :class:`BatchedScaraVectorEnv` (``ILCArm6-v0``: a
+:class:`~ilc_gym.envs.batched_arm6.BatchedArm6VectorEnv`, the same machinery). Its sub-env k
+is a :class:`ScaraCopyEnv`, an :class:`~ilc_gym.envs.scara.ILCScaraEnv` whose robot is copy k
+of one :class:`~ilc_gym.envs.batched.BatchedScaraWorld`: every validation, random draw (noise,
 randomization, initial-state noise, from the sub-env's own ``np_random``) and ``info`` entry
 is the single env's code, and the physics of the copies steps bit-identically to a single
 robot, so sub-env k reset with seed s gives bit for bit the trials of
 ``gymnasium.make("ILCScara-v0", **kwargs)`` reset with seed s — except with non-zero
 ``coulomb_friction``, where pybullet's shared constraint solver makes the copies differ from
-single robots by ~1e−7 rad (:mod:`ilc_gym.envs.batched`, :func:`~ilc_gym.envs.batched.exact_batch`).
-One vector ``step`` runs one
-trial of every sub-env in one batched PD loop (one ``getJointStates`` and one
-``setJointMotorControlArray`` call per physics step for all N robots).
+single robots by ~1e−7 rad (:mod:`ilc_gym.envs.batched_world`,
+:func:`~ilc_gym.envs.batched_world.exact_batch`). One vector ``step`` runs one trial of every
+sub-env in one batched PD loop (one ``getJointStates`` and one ``setJointMotorControlArray``
+call per physics step for all N robots).
 
+The robot-independent part is :class:`CopyEnv` (the mixin of a sub-env on a world's copy)
+and :class:`BatchedRobotVectorEnv` (the world, the sub-envs, rebuilding the world after a
+non-finite state, the batched trial); a robot states its world and copy env classes.
 Autoreset is disabled and ``info`` is Gymnasium's vector form: see
 :mod:`ilc_gym.envs.trial_vector`, the plant-independent part.
 """
@@ -21,31 +25,38 @@ Autoreset is disabled and ``info`` is Gymnasium's vector form: see
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 
-from ilc_gym.envs.batched import DEFAULT_SPACING, BatchedScaraWorld, ScaraCopy, exact_batch
+from ilc_gym.envs.batched import BatchedScaraWorld, ScaraCopy
+from ilc_gym.envs.batched_world import (
+    DEFAULT_SPACING,
+    BatchedWorld,
+    check_copies,
+    exact_batch,
+    max_copies,
+)
 from ilc_gym.envs.bullet_sim import BulletSim
+from ilc_gym.envs.manipulator import ManipulatorEnv
 from ilc_gym.envs.scara import ILCScaraEnv
 from ilc_gym.envs.trial_vector import TrialVectorEnv
 
-__all__ = ["BatchedScaraVectorEnv", "ScaraCopyEnv", "make_scara_vector"]
+__all__ = ["BatchedRobotVectorEnv", "BatchedScaraVectorEnv", "CopyEnv", "ScaraCopyEnv"]
 
 
-class ScaraCopyEnv(ILCScaraEnv):
-    """``ILCScara-v0`` on copy ``index`` of ``world`` (its options are
-    :class:`~ilc_gym.envs.scara.ILCScaraEnv`'s; ``physics_hz`` must be the world's and
-    ``render_mode`` ``None``). ``step`` needs the world's batched trial of this copy to have
-    run with the same command (:class:`BatchedScaraVectorEnv` runs it); ``close`` leaves the
+class CopyEnv:
+    """Mixin (first base, before a :class:`~ilc_gym.envs.manipulator.ManipulatorEnv`
+    subclass whose ``ROBOT`` is a :class:`~ilc_gym.envs.batched_world.RobotCopy`): the env on
+    copy ``index`` of ``world`` (its options are the env's; ``physics_hz`` must be the
+    world's and ``render_mode`` ``None``). ``step`` needs the world's batched trial of this
+    copy to have run with the same command (the vector env runs it); ``close`` leaves the
     shared world open."""
-
-    ROBOT = ScaraCopy
 
     def __init__(
         self,
-        world: BatchedScaraWorld,
+        world: BatchedWorld,
         index: int,
         reference: str | np.ndarray | None = None,
         **options: Any,
@@ -71,23 +82,34 @@ class ScaraCopyEnv(ILCScaraEnv):
         gym.Env.close(self)
 
 
-class BatchedScaraVectorEnv(TrialVectorEnv):
-    """N ``ILCScara-v0`` sub-envs on one batched physics world (module docstring).
+class BatchedRobotVectorEnv(TrialVectorEnv):
+    """N sub-envs of one robot env on one batched physics world (module docstring).
+    Subclasses set ``WORLD`` (the :class:`~ilc_gym.envs.batched_world.BatchedWorld`
+    subclass) and ``COPY_ENV`` (the sub-env class, :class:`CopyEnv` first).
 
     Args:
-        num_envs: N ≥ 1.
+        num_envs: N, 1..``max_num_envs`` (the most copies of the robot one world holds:
+            :func:`~ilc_gym.envs.batched_world.max_copies`; ``ValueError`` beyond).
         per_env_kwargs: optional list of N dicts: sub-env k's options that differ from
             ``kwargs`` (e.g. ``payload_kg``, ``coulomb_friction``, ``kp``, ``noise_std``);
             every sub-env must end with the same observation and action spaces, ``dt`` and
             ``physics_hz``.
         spacing: distance between the robots of the world along y, m.
-        **kwargs: the options of ``ILCScara-v0`` shared by every sub-env (see
-            :class:`~ilc_gym.envs.scara.ILCScaraEnv`); ``render_mode`` must be ``None``.
+        **kwargs: the options of the robot env shared by every sub-env; ``render_mode``
+            must be ``None``.
 
     Spaces, ``envs``, ``reset`` and ``step``: :class:`~ilc_gym.envs.trial_vector.TrialVectorEnv`.
-    ``world`` is the :class:`~ilc_gym.envs.batched.BatchedScaraWorld`; ``bit_identical``
-    is false with Coulomb friction (:func:`~ilc_gym.envs.batched.exact_batch`).
+    ``world`` is the batched world; ``bit_identical`` is false with Coulomb friction
+    (:func:`~ilc_gym.envs.batched_world.exact_batch`).
     """
+
+    WORLD: ClassVar[type[BatchedWorld]]
+    COPY_ENV: ClassVar[type[ManipulatorEnv]]
+    max_num_envs: ClassVar[int]
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls.max_num_envs = max_copies(cls.WORLD.ROBOT)
 
     def __init__(
         self,
@@ -98,13 +120,13 @@ class BatchedScaraVectorEnv(TrialVectorEnv):
         **kwargs: Any,
     ) -> None:
         physics_hz = kwargs.get("physics_hz", 1000.0)
-        ILCScaraEnv._physics_substeps(physics_hz, 0.01)  # only its physics_hz check matters
-        copies = num_envs if isinstance(num_envs, (int, np.integer)) and num_envs > 0 else 1
-        self.world = BatchedScaraWorld(int(copies), float(physics_hz), spacing=spacing)
+        ManipulatorEnv._physics_substeps(physics_hz, 0.01)  # only its physics_hz check matters
+        copies = check_copies(self.WORLD.ROBOT, num_envs, "num_envs")
+        self.world = self.WORLD(copies, float(physics_hz), spacing=spacing)
         try:
             self._build(
                 num_envs,
-                lambda k, options: ScaraCopyEnv(self.world, k, **options),
+                lambda k, options: self.COPY_ENV(self.world, k, **options),
                 kwargs,
                 per_env_kwargs,
                 same=lambda env, first: env._substeps == first._substeps,
@@ -142,7 +164,17 @@ class BatchedScaraVectorEnv(TrialVectorEnv):
         self.world.close()
 
 
-def make_scara_vector(num_envs: int = 1, **kwargs: Any) -> BatchedScaraVectorEnv:
-    """The ``vector_entry_point`` of ``ILCScara-v0`` (``gymnasium.make_vec``'s keywords go to
-    :class:`BatchedScaraVectorEnv`)."""
-    return BatchedScaraVectorEnv(num_envs, **kwargs)
+class ScaraCopyEnv(CopyEnv, ILCScaraEnv):
+    """``ILCScara-v0`` on copy ``index`` of a :class:`~ilc_gym.envs.batched.BatchedScaraWorld`
+    (:class:`CopyEnv`; its options are :class:`~ilc_gym.envs.scara.ILCScaraEnv`'s)."""
+
+    ROBOT = ScaraCopy
+
+
+class BatchedScaraVectorEnv(BatchedRobotVectorEnv):
+    """The native vector env of ``ILCScara-v0`` (its ``vector_entry_point``): N ≤ 31 SCARAs
+    in one :class:`~ilc_gym.envs.batched.BatchedScaraWorld` (:class:`BatchedRobotVectorEnv`;
+    ``**kwargs``: :class:`~ilc_gym.envs.scara.ILCScaraEnv`'s options)."""
+
+    WORLD = BatchedScaraWorld
+    COPY_ENV = ScaraCopyEnv

@@ -1,0 +1,205 @@
+"""Batched 6-DOF arms and the native vector env of ``ILCArm6-v0``.
+
+``gymnasium.make_vec("ILCArm6-v0", num_envs=N, vectorization_mode="vector_entry_point",
+**kwargs)`` returns a :class:`BatchedArm6VectorEnv`: N ≤ 21 arms (6 joints each; pybullet
+reads no joint state of a multibody with 128 or more joints) as one multibody in one
+:class:`BatchedArm6World`, sub-env k an :class:`Arm6CopyEnv` (``ILCArm6-v0``'s own code on
+copy k), so sub-env k reset with seed s gives bit for bit the trials of
+``gymnasium.make("ILCArm6-v0", **kwargs)`` reset with seed s — noise, randomization,
+initial-state noise, payloads, gains, ``command_scale``, ``servo_delay``, tool paths and
+safety stops included — except with non-zero ``coulomb_friction`` (``bit_identical`` is then
+false). Everything robot-independent (the URDF of N copies, loading, payload, friction,
+resets, stop bookkeeping, why the copies are bit-identical) is
+:mod:`ilc_gym.envs.batched_world`; the vector env's machinery is
+:class:`~ilc_gym.envs.batched_vector.BatchedRobotVectorEnv`.
+
+:meth:`BatchedArm6World.track` is the servo loop of :mod:`ilc_gym.envs.arm6_robot` over flat
+per-joint lists of all copies: per physics step n and joint i of copy c,
+``τ = sat(b(n) − Kp·q − Kd·q̇)`` with b(n) the state-independent part of copy c's
+:meth:`~ilc_gym.envs.arm6_robot.Arm6Robot._bias` (its command scale, servo delay, feedforward
+and gravity compensation), in the same floating-point order as
+:meth:`~ilc_gym.envs.arm6_robot.Arm6Robot.track`. A stopped copy's servo holds its stop
+position: b = Kp·q_stop + g(0) for the rest of the trial.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet
+
+from ilc_gym.envs.arm6 import ILCArm6Env
+from ilc_gym.envs.arm6_robot import GRAVITY_STIFFNESS_STEP, JOINT_NAMES, Arm6Robot
+from ilc_gym.envs.batched_vector import BatchedRobotVectorEnv, CopyEnv
+from ilc_gym.envs.batched_world import BatchedWorld, CopyStops, RobotCopy
+from ilc_gym.envs.manipulator import SafetyStop
+
+__all__ = ["Arm6Copy", "Arm6CopyEnv", "BatchedArm6VectorEnv", "BatchedArm6World"]
+
+_JOINTS = len(JOINT_NAMES)
+
+
+class BatchedArm6World(BatchedWorld):
+    """``copies`` arms (1..21) as one multibody in one
+    :class:`~ilc_gym.envs.bullet_sim.BulletSim` (module docstring; arguments and per-copy
+    state: :class:`~ilc_gym.envs.batched_world.BatchedWorld`'s, arrays (N, 6), rad).
+
+    Besides: ``gravity_torque`` (N, 6) g(0), N·m, and ``gravity_stiffness`` (N, 6)
+    ∂g_i/∂q_i at home, N·m/rad, of every copy, computed as
+    :class:`~ilc_gym.envs.arm6_robot.Arm6Robot` does (one inverse-dynamics call per joint
+    for all copies at once). ``kp``, ``kd`` are NaN until each copy's :class:`Arm6Copy`
+    writes its gains.
+    """
+
+    ROBOT = Arm6Robot
+
+    def _on_load(self) -> None:
+        client, count = self.sim.client, self.copies * _JOINTS
+        zeros = [0.0] * count
+        gravity = client.calculateInverseDynamics(self.body, zeros, zeros, zeros)
+        self.gravity_torque = np.array(gravity).reshape(self.copies, _JOINTS)
+        stiffness = np.empty((self.copies, _JOINTS))
+        for j in range(_JOINTS):
+            q = list(zeros)
+            for k in range(self.copies):
+                q[self.link(k, j)] += GRAVITY_STIFFNESS_STEP
+            g = client.calculateInverseDynamics(self.body, q, zeros, zeros)
+            for k in range(self.copies):
+                stiffness[k, j] = (
+                    g[self.link(k, j)] - self.gravity_torque[k, j]
+                ) / GRAVITY_STIFFNESS_STEP
+        self.gravity_stiffness = stiffness
+
+    def track(
+        self,
+        targets: np.ndarray,
+        feedforward: np.ndarray | None,
+        substeps: int,
+        robots: list[Arm6Copy],
+    ) -> tuple[np.ndarray, list[SafetyStop | None]]:
+        """Run one trial of every copy from the current state.
+
+        ``targets`` (N, p, 6) are each copy's servo targets, rad, held for ``substeps``
+        physics steps per sample; ``feedforward`` (N, p, 6) torques likewise, N·m
+        (``None``: none); ``robots`` the copies' :class:`Arm6Copy` views (their command
+        scale, servo delay, gains and gravity compensation shape the loop, their
+        ``_stopped`` a stopped copy's rows). Returns the sampled positions (N, p, 6), rad,
+        and each copy's :class:`SafetyStop` (``None``: none), with the semantics of
+        :meth:`ilc_gym.envs.arm6_robot.Arm6Robot.track` per copy (row k is q(t = k·dt),
+        checked after every physics step) and the stops of
+        :class:`~ilc_gym.envs.batched_world.CopyStops`.
+
+        One ``getJointStates`` and one ``setJointMotorControlArray`` call per physics step
+        serve all copies; the servo arithmetic runs over flat lists of the 6N joints.
+        """
+        n_copies, p, _ = targets.shape
+        if targets.shape != (self.copies, p, _JOINTS):
+            raise ValueError(f"targets must have shape ({self.copies}, p, 6), got {targets.shape}")
+        if len(robots) != n_copies:
+            raise ValueError(f"robots must have {n_copies} copies, got {len(robots)}")
+        total = (p - 1) * substeps
+        # per physics step: [copy 0 joints..., copy 1 joints...] of Kp·κ·r(n − d) + f + g(0)
+        bias = np.hstack(
+            [
+                np.array(
+                    robot._bias(
+                        targets[c], None if feedforward is None else feedforward[c], substeps
+                    )
+                ).reshape(total, _JOINTS)
+                for c, robot in enumerate(robots)
+            ]
+        ).tolist()
+        kps, kds = self.kp.ravel().tolist(), self.kd.ravel().tolist()
+        efforts = self.effort.ravel().tolist()
+        neg_efforts = [-e for e in efforts]
+        margin = self.limit_margin[:, None]
+        lows = (self.lower + margin).ravel().tolist()
+        highs = (self.upper - margin).ravel().tolist()
+        get_states = pybullet.getJointStates
+        set_control = pybullet.setJointMotorControlArray
+        step = pybullet.stepSimulation
+        torque_mode = pybullet.TORQUE_CONTROL
+        cid, body, indices = self.sim.client_id, self.body, self.indices
+        joints = len(indices)
+        book = CopyStops(self, lows, highs)
+        rows, stopped, stop_outside = book.rows, book.stopped, book.stop_outside
+        held: set[int] = set()
+
+        def hold_stopped(n: int) -> None:
+            """From physics step n on, the newly stopped copies' servos hold their stop
+            position q_s: b = Kp·q_s + g(0) (no command scale, delay or feedforward)."""
+            for c in book.hold.keys() - held:
+                own = slice(c * _JOINTS, (c + 1) * _JOINTS)
+                gravity = robots[c].gravity_torque.tolist()
+                row = [kp * q + g for kp, q, g in zip(kps[own], book.hold[c], gravity, strict=True)]
+                for later in bias[n:]:
+                    later[own] = row
+                held.add(c)
+
+        # state n is read after physics step n (n = 0: the start, sample 0); the range check of
+        # state n − 1 rides on the servo pass of step n that uses it: a joint out of range
+        # drops out of ``forces``, so a short list means a stop (checked before the torques
+        # act, as after every physics step in Arm6Robot.track)
+        states = get_states(body, indices, physicsClientId=cid)
+        rows.append([s[0] for s in states])
+        for n in range(1, total + 1):
+            b_row = bias[n - 1]
+            forces = [
+                e if (t := b - kp * q - kd * v) > e else (ne if t < ne else t)
+                for (q, v, _, _), b, kp, kd, e, ne, lo, hi in zip(
+                    states, b_row, kps, kds, efforts, neg_efforts, lows, highs, strict=True
+                )
+                if lo < q < hi
+            ]
+            if len(forces) < joints:
+                stop_outside(states, n - 1, (n - 1) % substeps == 0)
+                if len(stopped) == n_copies:
+                    break
+                hold_stopped(n - 1)
+                states = get_states(body, indices, physicsClientId=cid)
+                forces = [
+                    e if (t := b - kp * q - kd * v) > e else (ne if t < ne else t)
+                    for (q, v, _, _), b, kp, kd, e, ne in zip(
+                        states, b_row, kps, kds, efforts, neg_efforts, strict=True
+                    )
+                ]
+            set_control(body, indices, torque_mode, forces=forces, physicsClientId=cid)
+            step(physicsClientId=cid)
+            states = get_states(body, indices, physicsClientId=cid)
+            if n % substeps == 0:
+                rows.append([s[0] for s in states])
+        else:  # the last sample's state
+            if not all(lo < s[0] < hi for s, lo, hi in zip(states, lows, highs, strict=True)):
+                stop_outside(states, total, True)
+        positions, stops = book.results(p, robots)
+        self._last = (targets, stops, positions)
+        return positions, stops
+
+
+class Arm6Copy(RobotCopy, Arm6Robot):
+    """Copy ``index`` of a :class:`BatchedArm6World`, as the robot of an
+    :class:`Arm6CopyEnv` (the attributes of :class:`~ilc_gym.envs.arm6_robot.Arm6Robot`,
+    arrays (6,); the rest is :class:`~ilc_gym.envs.batched_world.RobotCopy`'s): gains,
+    command scale and servo delay validated and designed as a single arm's, from the copy's
+    own inertia and gravity data."""
+
+    def _on_load(self) -> None:
+        self.gravity_torque = self.world.gravity_torque[self.index].copy()
+        self.gravity_stiffness = self.world.gravity_stiffness[self.index].copy()
+
+
+class Arm6CopyEnv(CopyEnv, ILCArm6Env):
+    """``ILCArm6-v0`` on copy ``index`` of a :class:`BatchedArm6World`
+    (:class:`~ilc_gym.envs.batched_vector.CopyEnv`; its options are
+    :class:`~ilc_gym.envs.arm6.ILCArm6Env`'s)."""
+
+    ROBOT = Arm6Copy
+
+
+class BatchedArm6VectorEnv(BatchedRobotVectorEnv):
+    """The native vector env of ``ILCArm6-v0`` (its ``vector_entry_point``): N ≤ 21 arms in
+    one :class:`BatchedArm6World` (module docstring;
+    :class:`~ilc_gym.envs.batched_vector.BatchedRobotVectorEnv`; ``**kwargs``:
+    :class:`~ilc_gym.envs.arm6.ILCArm6Env`'s options)."""
+
+    WORLD = BatchedArm6World
+    COPY_ENV = Arm6CopyEnv

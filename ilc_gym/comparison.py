@@ -47,6 +47,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.envs.registration import load_env_creator
 
 from ilc_gym.agents import catalogue
 from ilc_gym.agents.task import task_from_env
@@ -358,13 +359,15 @@ def compare(
     (:func:`ilc_gym.sweep.executor.execute`), each in its own env built from ``env_kwargs``:
     the same numbers as the sequential run (``workers=1``, one env for every campaign).
 
-    ``batch``: with ``workers=1``, an env with a native vector env (``ILCScara-v0``: its
-    robots in one physics world, :mod:`ilc_gym.envs.batched_vector`; ``ILCLinear-v0``: one
-    filtered array, :mod:`ilc_gym.envs.linear_vector`) runs up to ``batch``
-    campaigns at once (:func:`ilc_gym.trial.run_campaigns`; default :data:`DEFAULT_BATCH`,
-    the benchmark's best), with the same numbers as one campaign after the other; only when
-    the vector env says its sub-envs are bit-identical to single envs (``bit_identical``;
-    not with Coulomb friction on the SCARA), else one after the other. ``batch=1``: never.
+    ``batch``: with ``workers=1``, an env with a native vector env (``ILCScara-v0`` and
+    ``ILCArm6-v0``: their robots in one physics world, :mod:`ilc_gym.envs.batched_vector`;
+    ``ILCLinear-v0``: one filtered array, :mod:`ilc_gym.envs.linear_vector`) runs up to
+    ``batch`` campaigns at once (:func:`ilc_gym.trial.run_campaigns`; default
+    :data:`DEFAULT_BATCH`, the benchmark's best; at most the vector env's ``max_num_envs``,
+    20 arms or 30 SCARAs per world), with the same numbers as one campaign after the other;
+    only when the vector env says its sub-envs are bit-identical to single envs
+    (``bit_identical``; not with Coulomb friction on a robot), else one after the other.
+    ``batch=1``: never.
 
     Raises ``ValueError`` for an unknown env id, agent or parameter, bad env arguments or a
     value a law rejects — all before the first trial runs.
@@ -516,10 +519,21 @@ def _batched_env(env_id: str, env_kwargs: Mapping[str, Any], count: int) -> Any 
     return envs
 
 
+def _batch_limit(env_id: str) -> int | None:
+    """The most sub-envs the env's native vector env takes (its ``max_num_envs``; ``None``:
+    no limit, or no native vector env)."""
+    entry_point = gym.spec(env_id).vector_entry_point
+    if isinstance(entry_point, str):
+        entry_point = load_env_creator(entry_point)
+    return getattr(entry_point, "max_num_envs", None)
+
+
 def _run_batched(result: Comparison, batch: int, progress: bool, out: Path | None) -> bool:
-    """Run ``result``'s campaigns (agents × seeds, in run order) at most ``batch`` at a time
-    on the env's native vector env; ``False`` (nothing run) when it has none that is
-    bit-identical."""
+    """Run ``result``'s campaigns (agents × seeds, in run order) at most ``batch`` (and the
+    vector env's ``max_num_envs``) at a time on the env's native vector env; ``False``
+    (nothing run) when it has none that is bit-identical."""
+    limit = _batch_limit(result.env_id)
+    batch = batch if limit is None else min(batch, limit)
     cells = [(name, seed) for name in result.runs for seed in result.seeds]
     chunks = -(-len(cells) // batch)
     size = -(-len(cells) // chunks)  # chunks as even as they can be: 33 at 16 → 11, 11, 11

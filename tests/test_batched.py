@@ -5,6 +5,13 @@ import xml.etree.ElementTree as ET
 import gymnasium as gym
 import numpy as np
 import pytest
+from batched_checks import (
+    assert_sub_env_equals,
+    make_vector,
+    run_vector,
+    single_trials,
+)
+from batched_checks import commands as _commands
 from gymnasium.error import ResetNeeded
 from gymnasium.vector import AutoresetMode
 
@@ -26,74 +33,10 @@ OPTIONS = {
     "randomize": 0.3,
     "initial_state_noise": 1e-3,
 }
-STEP_KEYS = (
-    "output",
-    "command",
-    "rms",
-    "rms_per_joint",
-    "max_abs_error",
-    "clipped",
-    "trial",
-    "diverged",
-    "safety_stop",
-    "joint_positions",
-)
 
 
 def _vector(num_envs, **kwargs):
-    return gym.make_vec(
-        "ILCScara-v0", num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs
-    )
-
-
-def _commands(reference, trial):
-    """A different command per sub-env and trial, (N, p, n)."""
-    scale = 1.0 + 0.05 * np.arange(reference.shape[0])[:, None, None] + 0.1 * trial
-    return reference * scale
-
-
-def _single_trials(kwargs, seed, commands):
-    """(error, reward, info) of each command on a single env reset with ``seed`` first."""
-    env = gym.make("ILCScara-v0", **kwargs)
-    _, info = env.reset(seed=seed)
-    out = [info]
-    for j, command in enumerate(commands):
-        if j:
-            out.append(env.reset()[1])
-        error, reward, _, _, step_info = env.step(command)
-        out.append((error, reward, step_info))
-    env.close()
-    return out
-
-
-def _assert_sub_env_equals(vector_out, k, single_out):
-    reset_info = single_out[0]
-    v_reset = vector_out[0]
-    for key in ("reference", "payload_kg", "coulomb_friction", "trial"):
-        np.testing.assert_array_equal(v_reset[key][k], reset_info[key])
-    for (errors, rewards, infos), (error, reward, info) in zip(
-        vector_out[1::2], single_out[1::2], strict=True
-    ):
-        np.testing.assert_array_equal(errors[k], error)
-        assert rewards[k] == reward
-        for key in STEP_KEYS:
-            np.testing.assert_array_equal(infos[key][k], info[key], err_msg=key)
-            assert infos[f"_{key}"][k]
-    for v_info, info in zip(vector_out[2::2], single_out[2::2], strict=True):
-        assert v_info["payload_kg"][k] == info["payload_kg"]  # the next reset's draw
-
-
-def _run_vector(envs, seed, trials):
-    _, info = envs.reset(seed=seed)
-    reference = info["reference"]
-    out = [info]
-    for j in range(trials):
-        if j:
-            out.append(envs.reset()[1])
-        errors, rewards, terminated, truncated, infos = envs.step(_commands(reference, j))
-        assert terminated.all() and not truncated.any()
-        out.append((errors, rewards, infos))
-    return out, reference
+    return make_vector("ILCScara-v0", num_envs, **kwargs)
 
 
 def test_batched_urdf_suffixes_every_copy_and_spaces_them_apart():
@@ -116,11 +59,12 @@ def test_batched_urdf_suffixes_every_copy_and_spaces_them_apart():
 def test_sub_env_k_gives_bit_for_bit_the_single_env_trials_of_seed_k(num_envs):
     envs = _vector(num_envs, **OPTIONS)
     assert envs.unwrapped.bit_identical
-    vector_out, reference = _run_vector(envs, seed=10, trials=2)
+    vector_out, reference = run_vector(envs, seed=10, trials=2)
     envs.close()
     for k in range(num_envs):
         commands = [_commands(reference, j)[k] for j in range(2)]
-        _assert_sub_env_equals(vector_out, k, _single_trials(OPTIONS, 10 + k, commands))
+        single = single_trials("ILCScara-v0", OPTIONS, 10 + k, commands)
+        assert_sub_env_equals(vector_out, k, single)
 
 
 def test_input_injection_and_a_payload_on_one_copy_only():
@@ -167,8 +111,15 @@ def test_a_safety_stop_on_one_copy_leaves_the_others_trials_unchanged():
     envs.close()
 
 
-def test_a_non_finite_copy_is_stopped_and_the_world_rebuilt_at_the_next_reset():
-    envs = _vector(2)
+# the robots with a native vector env: env id, short options, the name of joint 1
+ROBOTS = [("ILCScara-v0", {}, "elbow"), ("ILCArm6-v0", {"duration": 0.1}, "shoulder")]
+
+
+@pytest.mark.parametrize("env_id, options, joint", ROBOTS)
+def test_a_non_finite_copy_is_stopped_and_the_world_rebuilt_at_the_next_reset(
+    env_id, options, joint
+):
+    envs = make_vector(env_id, 2, **options)
     _, info = envs.reset(seed=0)
     reference = info["reference"]
     good = envs.step(reference)[0]
@@ -177,7 +128,7 @@ def test_a_non_finite_copy_is_stopped_and_the_world_rebuilt_at_the_next_reset():
     world.sim.client.resetJointState(world.body, world.link(1, 1), float("nan"), 0.0)
     errors, _, _, _, infos = envs.step(reference)
     assert list(infos["diverged"]) == [False, True]
-    assert "elbow has a non-finite state" in infos["safety_stop"][1]
+    assert f"{joint} has a non-finite state" in infos["safety_stop"][1]
     assert np.all(np.isfinite(errors)) and np.all(np.isnan(infos["output"][1][1:]))
     np.testing.assert_array_equal(errors[0], good[0])
     assert world.needs_reload
@@ -187,11 +138,12 @@ def test_a_non_finite_copy_is_stopped_and_the_world_rebuilt_at_the_next_reset():
     envs.close()
 
 
-def test_vector_api_matches_a_sync_vector_env_of_single_envs():
-    kwargs = {"noise_std": 1e-4}
-    envs = _vector(3, **kwargs)
+@pytest.mark.parametrize("env_id, options, joint", ROBOTS)
+def test_vector_api_matches_a_sync_vector_env_of_single_envs(env_id, options, joint):
+    kwargs = {"noise_std": 1e-4, **options}
+    envs = make_vector(env_id, 3, **kwargs)
     sync = gym.make_vec(
-        "ILCScara-v0",
+        env_id,
         num_envs=3,
         vectorization_mode="sync",
         vector_kwargs={"autoreset_mode": AutoresetMode.DISABLED},
@@ -295,25 +247,40 @@ def test_run_campaigns_equals_run_campaign_per_seed():
         ilc_gym.run_campaigns(_vector(2), [None], 2, [0, 1])
 
 
-@pytest.mark.parametrize("env_id", ["ILCScara-v0", "ILCLinear-v0"])
-def test_batched_compare_equals_the_unbatched_one(tmp_path, env_id):
+@pytest.mark.parametrize(
+    "env_id, agents",
+    [
+        ("ILCScara-v0", ["phase-lead", "d-type"]),
+        ("ILCLinear-v0", ["phase-lead", "d-type"]),
+        ("ILCArm6-v0", ["d-type", "unit-gain-d-type"]),  # laws that need no identification
+    ],
+)
+def test_batched_compare_equals_the_unbatched_one(tmp_path, monkeypatch, env_id, agents):
+    made, make = [], comparison._batched_env
+
+    def batched_env(*args):
+        made.append(make(*args))
+        return made[-1]
+
+    monkeypatch.setattr(comparison, "_batched_env", batched_env)
     runs = {}
     for batch in (1, 3):
         runs[batch] = comparison.compare(
             env_id,
-            ["phase-lead", "d-type"],
+            agents,
             trials=4,
             seeds=2,
             batch=batch,
             out=tmp_path / str(batch),
         )
+    assert made and all(envs is not None for envs in made)  # batch 3 ran on the vector env
     assert runs[3].summary() == runs[1].summary()
-    for name in ("phase-lead", "d-type"):
+    for name in agents:
         assert runs[3].runs[name].seeds == [0, 1]
         for a, b in zip(runs[3].runs[name].histories, runs[1].runs[name].histories, strict=True):
             np.testing.assert_array_equal(a.rms, b.rms)
             np.testing.assert_array_equal(a.final_command(), b.final_command())
-            assert a.metadata == b.metadata
+            np.testing.assert_equal(a.metadata, b.metadata)  # per-joint arrays on the arm
     for seed in (0, 1):
         name = comparison.history_name("d-type", seed)
         saved = ilc_gym.History.load(tmp_path / "3" / name)
@@ -348,7 +315,7 @@ def test_linear_vector_env_gives_bit_for_bit_the_single_env_trials(kwargs, per_e
     envs = gym.make_vec("ILCLinear-v0", num_envs=3, per_env_kwargs=per_env, **kwargs)
     assert type(envs.unwrapped).__name__ == "LinearVectorEnv"
     assert envs.metadata["autoreset_mode"] == AutoresetMode.DISABLED
-    vector_out, reference = _run_vector(envs, seed=2, trials=2)
+    vector_out, reference = run_vector(envs, seed=2, trials=2)
     envs.close()
     for k in range(3):
         options = {**kwargs, **(per_env[k] if per_env else {})}

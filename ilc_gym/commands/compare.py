@@ -81,8 +81,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=comparison.DEFAULT_BATCH,
         help=(
             "with --workers 1, this many campaigns run at once on the env's native vector "
-            "env (ILCScara-v0: robots in one physics world; ILCLinear-v0), with the same "
-            f"numbers (default {comparison.DEFAULT_BATCH}; 1: one after the other)"
+            "env (ILCScara-v0, ILCArm6-v0: robots in one physics world, at most 30 / 20; "
+            "ILCLinear-v0), with the same numbers "
+            f"(default {comparison.DEFAULT_BATCH}; 1: one after the other)"
         ),
     )
     parser.add_argument(

@@ -9,7 +9,7 @@ overhead is shared.
 
 The robot-independent part (the URDF of N copies, loading, payload, friction, resets, the
 safety-stop bookkeeping, why the copies step bit-identically to one robot and why Coulomb
-friction is the exception, :func:`exact_batch`, at most 31 SCARAs per world) is
+friction is the exception, :func:`exact_batch`, at most 30 SCARAs per world) is
 :mod:`ilc_gym.envs.batched_world`. :func:`batched_urdf` here is its SCARA case: one fixed
 base link carrying N pedestals (visual only) and, for copy k, the SCARA's four links and
 joints with names suffixed ``_k``, the shoulder joint of each copy placed on the common base
@@ -71,7 +71,7 @@ class BatchedScaraWorld(BatchedWorld):
     set-up is :class:`~ilc_gym.envs.batched_world.BatchedWorld`'s).
 
     Args:
-        copies: N, the number of robots (1..31).
+        copies: N, the number of robots (1..30).
         physics_hz: physics and PD rate, Hz.
         spacing: distance between neighbouring copies along y, m.
 

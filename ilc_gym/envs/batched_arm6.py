@@ -1,8 +1,8 @@
 """Batched 6-DOF arms and the native vector env of ``ILCArm6-v0``.
 
 ``gymnasium.make_vec("ILCArm6-v0", num_envs=N, vectorization_mode="vector_entry_point",
-**kwargs)`` returns a :class:`BatchedArm6VectorEnv`: N ≤ 21 arms (6 joints each; pybullet
-reads no joint state of a multibody with 128 or more joints) as one multibody in one
+**kwargs)`` returns a :class:`BatchedArm6VectorEnv`: N ≤ 20 arms (6 joints each; pybullet
+reads the joint states of at most 121 joints of one multibody) as one multibody in one
 :class:`BatchedArm6World`, sub-env k an :class:`Arm6CopyEnv` (``ILCArm6-v0``'s own code on
 copy k), so sub-env k reset with seed s gives bit for bit the trials of
 ``gymnasium.make("ILCArm6-v0", **kwargs)`` reset with seed s — noise, randomization,
@@ -39,7 +39,7 @@ _JOINTS = len(JOINT_NAMES)
 
 
 class BatchedArm6World(BatchedWorld):
-    """``copies`` arms (1..21) as one multibody in one
+    """``copies`` arms (1..20) as one multibody in one
     :class:`~ilc_gym.envs.bullet_sim.BulletSim` (module docstring; arguments and per-copy
     state: :class:`~ilc_gym.envs.batched_world.BatchedWorld`'s, arrays (N, 6), rad).
 
@@ -196,7 +196,7 @@ class Arm6CopyEnv(CopyEnv, ILCArm6Env):
 
 
 class BatchedArm6VectorEnv(BatchedRobotVectorEnv):
-    """The native vector env of ``ILCArm6-v0`` (its ``vector_entry_point``): N ≤ 21 arms in
+    """The native vector env of ``ILCArm6-v0`` (its ``vector_entry_point``): N ≤ 20 arms in
     one :class:`BatchedArm6World` (module docstring;
     :class:`~ilc_gym.envs.batched_vector.BatchedRobotVectorEnv`; ``**kwargs``:
     :class:`~ilc_gym.envs.arm6.ILCArm6Env`'s options)."""

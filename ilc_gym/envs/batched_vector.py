@@ -172,7 +172,7 @@ class ScaraCopyEnv(CopyEnv, ILCScaraEnv):
 
 
 class BatchedScaraVectorEnv(BatchedRobotVectorEnv):
-    """The native vector env of ``ILCScara-v0`` (its ``vector_entry_point``): N ≤ 31 SCARAs
+    """The native vector env of ``ILCScara-v0`` (its ``vector_entry_point``): N ≤ 30 SCARAs
     in one :class:`~ilc_gym.envs.batched.BatchedScaraWorld` (:class:`BatchedRobotVectorEnv`;
     ``**kwargs``: :class:`~ilc_gym.envs.scara.ILCScaraEnv`'s options)."""
 

@@ -29,11 +29,13 @@ friction (zero-force motors never act), trials are bit-identical: payloads, gain
 randomized payloads, initial-state noise and safety stops of other copies included.
 :func:`exact_batch` says whether a configuration is bit-identical.
 
-**How many copies.** pybullet cannot read any joint state of a multibody with 128 or more
-joints (``getJointStates`` fails with "getJointState failed."; 127 works, measured with
-pybullet 3.2.7), so a world holds at most :data:`MAX_JOINTS` joints: 31 SCARAs (4 joints
-each) or 21 arms (6 joints each); :func:`max_copies` gives the number, :func:`check_copies`
-raises ``ValueError`` beyond it.
+**How many copies.** pybullet's state of a multibody holds at most 128 position
+coordinates, the first 7 of them the base's pose even for a fixed base: the states of the
+joints of index 121 and above read as zeros, silently (a 31st SCARA or a 21st arm would run
+on wrong states), and with 128 or more joints ``getJointStates`` fails
+("getJointState failed."; measured with pybullet 3.2.7). So a world holds at most
+:data:`MAX_JOINTS` = 121 joints: 30 SCARAs (4 joints each) or 20 arms (6 joints each);
+:func:`max_copies` gives the number, :func:`check_copies` raises ``ValueError`` beyond it.
 
 **Safety stops** (:class:`CopyStops`): a copy whose joint comes within its
 ``limit_margin`` of a URDF limit (or whose state is non-finite) stops: its outputs hold the
@@ -75,8 +77,9 @@ __all__ = [
 
 DEFAULT_SPACING = 2.0
 """Distance between neighbouring copies along y, m (a SCARA reaches 0.65 m, the arm 0.71 m)."""
-MAX_JOINTS = 127
-"""The most joints of one multibody whose joint states pybullet can read (module docstring)."""
+MAX_JOINTS = 121
+"""The most joints of one multibody whose joint states pybullet reads correctly: 128
+position coordinates less the base's 7 (module docstring)."""
 
 
 def exact_batch(env_kwargs: dict) -> bool:
@@ -101,8 +104,8 @@ def check_copies(robot: type[ManipulatorRobot], copies: Any, name: str = "copies
         joints = len(robot.JOINT_NAMES)
         raise ValueError(
             f"{name} must be at most {most} for {robot.__name__} ({joints} joints each): "
-            f"pybullet cannot read the joint states of a multibody with more than "
-            f"{MAX_JOINTS} joints, got {copies}"
+            f"pybullet reads the joint states of at most {MAX_JOINTS} joints of one "
+            f"multibody, got {copies}"
         )
     return int(copies)
 

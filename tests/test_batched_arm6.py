@@ -13,6 +13,7 @@ from batched_checks import (
     single_trials,
 )
 
+from ilc_gym import comparison
 from ilc_gym.envs.arm6_robot import JOINT_NAMES
 from ilc_gym.envs.batched_world import exact_batch
 
@@ -134,6 +135,8 @@ def test_too_many_robots_and_friction():
     with pytest.raises(ValueError, match="num_envs must be a positive integer, got 0"):
         _vector(0)
     assert type(_vector(1).unwrapped).max_num_envs == 20
+    # compare runs at most that many campaigns per world (the linear env has no limit)
+    assert comparison._batch_limit(ARM) == 20 and comparison._batch_limit("ILCLinear-v0") is None
     with pytest.raises(ValueError, match="robot_kwargs are not supported"):
         _vector(1, robot_kwargs={"limit_margin": 0.01})
     envs = _vector(2, coulomb_friction=0.5, duration=0.05)

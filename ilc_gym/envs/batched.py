@@ -131,12 +131,7 @@ class BatchedScaraWorld(BatchedWorld):
         ff[:, :, _QUILL] += self.gravity_load[:, None]
         target_rows = targets.transpose(1, 0, 2).reshape(p, -1).tolist()
         ff_rows = ff.transpose(1, 0, 2).reshape(p, -1).tolist()
-        kps, kds = self.kp.ravel().tolist(), self.kd.ravel().tolist()
-        efforts = self.effort.ravel().tolist()
-        neg_efforts = [-e for e in efforts]
-        margin = self.limit_margin[:, None]
-        lows = (self.lower + margin).ravel().tolist()
-        highs = (self.upper - margin).ravel().tolist()
+        kps, kds, efforts, neg_efforts, lows, highs = self.flat_parameters()
         get_states = pybullet.getJointStates
         set_control = pybullet.setJointMotorControlArray
         step = pybullet.stepSimulation

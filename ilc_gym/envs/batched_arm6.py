@@ -108,12 +108,7 @@ class BatchedArm6World(BatchedWorld):
                 for c, robot in enumerate(robots)
             ]
         ).tolist()
-        kps, kds = self.kp.ravel().tolist(), self.kd.ravel().tolist()
-        efforts = self.effort.ravel().tolist()
-        neg_efforts = [-e for e in efforts]
-        margin = self.limit_margin[:, None]
-        lows = (self.lower + margin).ravel().tolist()
-        highs = (self.upper - margin).ravel().tolist()
+        kps, kds, efforts, neg_efforts, lows, highs = self.flat_parameters()
         get_states = pybullet.getJointStates
         set_control = pybullet.setJointMotorControlArray
         step = pybullet.stepSimulation

@@ -277,7 +277,23 @@ class BatchedWorld:
         """Disconnect the simulation (idempotent)."""
         self.sim.close()
 
-    # -- results of a trial ---------------------------------------------------------------
+    # -- a trial --------------------------------------------------------------------------
+    def flat_parameters(self) -> tuple[list[float], ...]:
+        """The per-joint parameters of a batched PD loop as flat lists (J·N,), copy 0's joints
+        first: ``kp``, ``kd``, ``effort``, −``effort`` and the safe range's bounds, lower +
+        ``limit_margin`` and upper − ``limit_margin``."""
+        efforts = self.effort.ravel().tolist()
+        margin = self.limit_margin[:, None]
+        return (
+            self.kp.ravel().tolist(),
+            self.kd.ravel().tolist(),
+            efforts,
+            [-e for e in efforts],
+            (self.lower + margin).ravel().tolist(),
+            (self.upper - margin).ravel().tolist(),
+        )
+
+    # -- its results ----------------------------------------------------------------------
     def last_trial(self, k: int, targets: np.ndarray) -> tuple[np.ndarray, SafetyStop | None]:
         """Copy ``k``'s positions (p, J) and stop of the last ``track``, whose targets for
         copy ``k`` must equal ``targets`` (``RuntimeError`` otherwise)."""

@@ -1,22 +1,23 @@
-"""Speed of batched SCARA worlds: per-robot trial time against N, beside the single env and
+"""Speed of batched robot worlds: per-robot trial time against N, beside the single env and
 the fair floor, all measured in the same run.
 
 For N in ``--sizes`` (default 1, 2, 4, 8, 16): one ``step`` of the native vector env
-(``gymnasium.make_vec("ILCScara-v0", num_envs=N, vectorization_mode="vector_entry_point")``,
-N trials of p = 100 samples at dt = 0.01 s, 990 physics steps at 1 kHz, every robot tracking
-the default reference) divided by N, against the fair floor of that world: the same number of
-bare ``pybullet.stepSimulation(physicsClientId=...)`` calls on the vector env's own world
-with gravity off, so that no joint rests on a limit (the unpowered arm would fall onto its
-quill's limit, which makes each step dearer), divided by N. Beside them, in the same rounds,
-one ``env.step`` of the single ``ILCScara-v0`` against its own floor. A second floor
-("moving") has every revolute joint turning at 0.3 rad/s (the quill still, no joint reaching a
-limit): pybullet's step costs more with the joints moving than at rest, and a trial's joints
-move. Rounds alternate over
-all configurations (best of ``--repeats`` each, and the median), so a load change on the
-shared machine hits every column alike. The printed ratio trial / floor is what the batch
-leaves of the Python PD loop's overhead. Run:
+(``gymnasium.make_vec(env, num_envs=N, vectorization_mode="vector_entry_point")`` of
+``--env``: ``ILCScara-v0``, the default, N trials of p = 100 samples at dt = 0.01 s, 990
+physics steps at 1 kHz; ``ILCArm6-v0``, p = 1000 samples at dt = 1 ms, 999 physics steps;
+every robot tracking the default reference) divided by N, against the fair floor of that
+world: the same number of bare ``pybullet.stepSimulation(physicsClientId=...)`` calls on the
+vector env's own world with gravity off, so that no joint rests on a limit (the unpowered
+SCARA would fall onto its quill's limit, which makes each step dearer), divided by N. Beside
+them, in the same rounds, one ``env.step`` of the single env against its own floor. A second
+floor ("moving") has every revolute joint turning at 0.3 rad/s (prismatic joints still, no
+joint reaching a limit): pybullet's step costs more with the joints moving than at rest, and
+a trial's joints move. Rounds alternate over all configurations (best of ``--repeats`` each,
+and the median), so a load change on the shared machine hits every column alike. The printed
+ratio trial / floor is what the batch leaves of the Python PD loop's overhead. Run:
 
-    .venv/bin/python benchmarks/bench_batched.py [--repeats 15] [--sizes 1,2,4,8,16]
+    .venv/bin/python benchmarks/bench_batched.py [--env ILCArm6-v0] [--repeats 15]
+        [--sizes 1,2,4,8,16]
 """
 
 from __future__ import annotations
@@ -27,14 +28,15 @@ import statistics
 import time
 
 import gymnasium as gym
+import pybullet
 from _robot_speed import floor_seconds
 
 import ilc_gym  # noqa: F401  (registers the env ids)
 
 
 class _Single:
-    def __init__(self) -> None:
-        self.env = gym.make("ILCScara-v0")
+    def __init__(self, env_id: str) -> None:
+        self.env = gym.make(env_id)
         _, info = self.env.reset(seed=0)
         self.command = info["reference"]
         self.robots = 1
@@ -51,11 +53,12 @@ class _Single:
 
     def floor(self, moving: bool = False) -> float:
         """Bare physics of the trial's step count, gravity off; ``moving``: every revolute
-        joint turning at 0.3 rad/s (none reaches a limit in 1 s), the quill still."""
+        joint turning at 0.3 rad/s (none reaches a limit in 1 s), prismatic ones still."""
         self.env.reset()
         if moving:
             for j in self.indices:
-                self.client.resetJointState(self.body, j, 0.0, 0.0 if j % 4 == 2 else 0.3)
+                prismatic = self.client.getJointInfo(self.body, j)[2] == pybullet.JOINT_PRISMATIC
+                self.client.resetJointState(self.body, j, 0.0, 0.0 if prismatic else 0.3)
         return floor_seconds(self.client, self.gravity, self.steps)
 
     def close(self) -> None:
@@ -63,10 +66,8 @@ class _Single:
 
 
 class _Batch(_Single):
-    def __init__(self, robots: int) -> None:
-        self.env = gym.make_vec(
-            "ILCScara-v0", num_envs=robots, vectorization_mode="vector_entry_point"
-        )
+    def __init__(self, env_id: str, robots: int) -> None:
+        self.env = gym.make_vec(env_id, num_envs=robots, vectorization_mode="vector_entry_point")
         _, info = self.env.reset(seed=0)
         self.command = info["reference"]
         self.robots = robots
@@ -78,12 +79,16 @@ class _Batch(_Single):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="ILCScara-v0", choices=["ILCScara-v0", "ILCArm6-v0"])
     parser.add_argument("--repeats", type=int, default=15)
     parser.add_argument("--sizes", default="1,2,4,8,16", help="comma-separated N")
     args = parser.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
-    print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    configs = {"single env": _Single(), **{f"batch N = {n}": _Batch(n) for n in sizes}}
+    print(f"{args.env}; load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    configs = {
+        "single env": _Single(args.env),
+        **{f"batch N = {n}": _Batch(args.env, n) for n in sizes},
+    }
     trials = {name: [] for name in configs}
     floors = {name: [] for name in configs}
     moving = {name: [] for name in configs}

@@ -7,7 +7,8 @@ Importing the package registers the environments with Gymnasium:
   ``gymnasium.make_vec("ILCScara-v0", num_envs=N)`` is its native vector env, N robots in one
   physics world (:mod:`ilc_gym.envs.batched_vector`; autoreset disabled: reset between
   trials, :func:`run_campaigns` does).
-- ``ILCArm6-v0``: a PyBullet 6-DOF arm (CRS465-like, paper 002) whose joint loops match eq. 21.
+- ``ILCArm6-v0``: a PyBullet 6-DOF arm (CRS465-like, paper 002) whose joint loops match eq. 21;
+  its native vector env puts N ≤ 20 arms in one world (:mod:`ilc_gym.envs.batched_arm6`).
 - ``ILCLinearSchedule-v0``, ``ILCScaraSchedule-v0``: one step = one trial of ``ILCLinear-v0`` /
   ``ILCScara-v0`` with the action setting a learning law's gain and cutoff, one episode = a
   campaign (the RL baseline, :mod:`ilc_gym.rl`).
@@ -34,8 +35,9 @@ _VECTOR_ENTRY_POINTS = {
     "ILCArm6-v0": "ilc_gym.envs.batched_arm6:BatchedArm6VectorEnv",
 }
 """Native vector envs (``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``):
-the SCARAs share one physics world (:mod:`ilc_gym.envs.batched_vector`), the linear plants
-one filtered array (:mod:`ilc_gym.envs.linear_vector`)."""
+the robots share one physics world (:mod:`ilc_gym.envs.batched_vector`,
+:mod:`ilc_gym.envs.batched_arm6`), the linear plants one filtered array
+(:mod:`ilc_gym.envs.linear_vector`)."""
 
 for _env_id, _entry_point in _ENVS.items():
     if _env_id not in registry:

@@ -197,14 +197,9 @@ class BatchedScaraWorld(BatchedWorld):
 class ScaraCopy(RobotCopy, ScaraRobot):
     """Copy ``index`` of a :class:`BatchedScaraWorld`, as the robot of an
     :class:`~ilc_gym.envs.scara.ILCScaraEnv` (the same attributes as
-    :class:`~ilc_gym.envs.scara_robot.ScaraRobot`, arrays of shape (4,); the rest is
-    :class:`~ilc_gym.envs.batched_world.RobotCopy`'s).
-
-    Its gains (validated as a single robot's, then written into the world's ``kp``/``kd``
-    row), payload, friction and resets act on that copy only. :meth:`track` does not run
-    physics: it returns this copy's part of the world's last batched trial, which must
-    have run the same targets (the vector env runs it for all copies first).
-    """
+    :class:`~ilc_gym.envs.scara_robot.ScaraRobot`, arrays of shape (4,)): gains, payload,
+    friction and resets act on that copy only, ``track`` returns its part of the world's last
+    batched trial (:class:`~ilc_gym.envs.batched_world.RobotCopy`)."""
 
     def _on_load(self) -> None:
         self.gravity_load = float(self.world.gravity_load[self.index])

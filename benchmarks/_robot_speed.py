@@ -46,6 +46,26 @@ def floor_seconds(client, gravity: float, steps: int, with_gravity: bool = False
     return elapsed
 
 
+def api_floor_seconds(client, gravity: float, steps: int, body: int, indices: list[int]) -> float:
+    """Seconds of ``steps`` rounds of the least a servo loop through pybullet's Python API
+    does per physics step: one ``getJointStates`` and one ``setJointMotorControlArray``
+    (zero torques) call for ``indices`` of ``body``, and one ``stepSimulation``; gravity
+    off (restored to ``gravity`` afterwards)."""
+    cid = client._client
+    get_states, set_control = pybullet.getJointStates, pybullet.setJointMotorControlArray
+    step, torque_mode = pybullet.stepSimulation, pybullet.TORQUE_CONTROL
+    zeros = [0.0] * len(indices)
+    client.setGravity(0.0, 0.0, 0.0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        get_states(body, indices, physicsClientId=cid)
+        set_control(body, indices, torque_mode, forces=zeros, physicsClientId=cid)
+        step(physicsClientId=cid)
+    elapsed = time.perf_counter() - start
+    client.setGravity(0.0, 0.0, -gravity)
+    return elapsed
+
+
 def step_versus_floor(env_id: str, repeats: int) -> float:
     """Print the trial and floor timings of ``env_id``; return the best-of ratio at the same
     number of physics steps."""

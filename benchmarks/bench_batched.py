@@ -10,8 +10,11 @@ with gravity off, so that no joint rests on a limit (the unpowered arm would fal
 quill's limit, which makes each step dearer), divided by N. Beside them, in the same rounds,
 one ``env.step`` of the single ``ILCScara-v0`` against its own floor. A second floor
 ("moving") has every revolute joint turning at 0.3 rad/s (the quill still, no joint reaching a
-limit): pybullet's step costs more with the joints moving than at rest, and a trial's joints
-move. Rounds alternate over
+limit): pybullet's step costs more with the joints moving than at rest (its broadphase keeps
+re-sorting the moving links' bounding boxes), and a trial's joints move. A third floor
+("API") adds to each moving step one ``getJointStates`` and one ``setJointMotorControlArray``
+call for all joints of the world: the least any servo loop through pybullet's Python API can
+cost, so trial / API is what the PD arithmetic and the env's bookkeeping add. Rounds alternate over
 all configurations (best of ``--repeats`` each, and the median), so a load change on the
 shared machine hits every column alike. The printed ratio trial / floor is what the batch
 leaves of the Python PD loop's overhead. Run:
@@ -27,7 +30,7 @@ import statistics
 import time
 
 import gymnasium as gym
-from _robot_speed import floor_seconds
+from _robot_speed import api_floor_seconds, floor_seconds
 
 import ilc_gym  # noqa: F401  (registers the env ids)
 
@@ -49,13 +52,16 @@ class _Single:
         self.env.step(self.command)
         return time.perf_counter() - start
 
-    def floor(self, moving: bool = False) -> float:
+    def floor(self, moving: bool = False, api: bool = False) -> float:
         """Bare physics of the trial's step count, gravity off; ``moving``: every revolute
-        joint turning at 0.3 rad/s (none reaches a limit in 1 s), the quill still."""
+        joint turning at 0.3 rad/s (none reaches a limit in 1 s), the quill still; ``api``:
+        moving, with one get and one set call per step (module docstring)."""
         self.env.reset()
-        if moving:
+        if moving or api:
             for j in self.indices:
                 self.client.resetJointState(self.body, j, 0.0, 0.0 if j % 4 == 2 else 0.3)
+        if api:
+            return api_floor_seconds(self.client, self.gravity, self.steps, self.body, self.indices)
         return floor_seconds(self.client, self.gravity, self.steps)
 
     def close(self) -> None:
@@ -87,24 +93,27 @@ def main() -> None:
     trials = {name: [] for name in configs}
     floors = {name: [] for name in configs}
     moving = {name: [] for name in configs}
+    api = {name: [] for name in configs}
     for _ in range(args.repeats):
         for name, config in configs.items():
             trials[name].append(config.trial() / config.robots)
             floors[name].append(config.floor() / config.robots)
             moving[name].append(config.floor(moving=True) / config.robots)
+            api[name].append(config.floor(api=True) / config.robots)
     single_floor = min(floors["single env"])
     print("per-robot times, ms, best of the rounds (median in brackets for the trial)")
     print(
-        f"{'':14s} {'trial':>16s} {'floor':>7s} {'moving':>7s} {'trial/floor':>12s} "
-        f"{'trial/moving':>13s} {'trial/single-robot floor':>25s}"
+        f"{'':14s} {'trial':>16s} {'floor':>7s} {'moving':>7s} {'API':>7s} {'trial/floor':>12s} "
+        f"{'trial/moving':>13s} {'API/floor':>10s} {'trial/API':>10s} "
+        f"{'trial/single-robot floor':>25s}"
     )
     for name, config in configs.items():
         best, med = min(trials[name]), statistics.median(trials[name])
-        floor, still = min(floors[name]), min(moving[name])
+        floor, still, calls = min(floors[name]), min(moving[name]), min(api[name])
         print(
             f"{name:14s} {best * 1e3:7.3f} ({med * 1e3:6.3f}) {floor * 1e3:7.3f} "
-            f"{still * 1e3:7.3f} {best / floor:12.2f} {best / still:13.2f} "
-            f"{best / single_floor:25.2f}"
+            f"{still * 1e3:7.3f} {calls * 1e3:7.3f} {best / floor:12.2f} {best / still:13.2f} "
+            f"{calls / floor:10.2f} {best / calls:10.2f} {best / single_floor:25.2f}"
         )
         config.close()
     print(f"load average after:  {os.getloadavg()[0]:.2f}")

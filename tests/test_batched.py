@@ -11,7 +11,7 @@ from gymnasium.vector import AutoresetMode
 import ilc_gym
 from ilc_gym import comparison
 from ilc_gym.agents import PhaseLeadILC
-from ilc_gym.envs.batched import batched_urdf, exact_batch
+from ilc_gym.envs.batched import MAX_COPIES, BatchedScaraWorld, batched_urdf, exact_batch
 
 pytestmark = pytest.mark.filterwarnings(
     "ignore:.*(unconventional shape|symmetric and normalized|np.float32).*:UserWarning"
@@ -241,12 +241,30 @@ def test_construction_errors():
         _vector(0)
     with pytest.raises(ValueError, match="per_env_kwargs must have 2"):
         _vector(2, per_env_kwargs=[{}])
+    with pytest.raises(
+        ValueError,
+        match=r"at most 30 SCARAs \(pybullet reads the states of at most 121 joints of one "
+        r"body\), got 31",
+    ):
+        _vector(31)
     with pytest.raises(ValueError, match="other spaces"):
         _vector(2, per_env_kwargs=[{}, {"joints": "all", "reference": np.zeros((100, 4))}])
     with pytest.raises(ValueError, match="render"):
         _vector(1, render_mode="rgb_array")
     assert not _vector(2, coulomb_friction=0.2).unwrapped.bit_identical
     assert exact_batch({}) and not exact_batch({"coulomb_friction": [0, 0, 0.1, 0]})
+
+
+def test_the_largest_world_reads_every_copys_state():
+    world = BatchedScaraWorld(MAX_COPIES, 1000.0)
+    try:
+        expected = np.arange(MAX_COPIES)[:, None] * np.array([0.01, -0.01, 0.001, 0.02])
+        for k in range(MAX_COPIES):
+            world.reset(k, expected[k])
+        states = world.sim.client.getJointStates(world.body, world.indices)
+        assert np.array_equal(np.array([s[0] for s in states]).reshape(-1, 4), expected)
+    finally:
+        world.close()
 
 
 class _Overdrive:

@@ -67,12 +67,19 @@ from ilc_gym.envs.scara_robot import (
     ScaraRobot,
 )
 
-__all__ = ["BatchedScaraWorld", "ScaraCopy", "batched_urdf", "exact_batch"]
+__all__ = ["MAX_COPIES", "BatchedScaraWorld", "ScaraCopy", "batched_urdf", "exact_batch"]
 
 _JOINTS = len(JOINT_NAMES)
 _QUILL = JOINT_NAMES.index("quill")
 DEFAULT_SPACING = 2.0
 """Distance between neighbouring copies along y, m (each SCARA reaches 0.65 m)."""
+STATE_COORDINATES = 128
+"""Position coordinates of one body that pybullet's state transfer holds, 7 of them the base's
+pose: ``getJointStates`` of more than 121 joints of one body returns wrong states for the
+joints past that count (measured: every copy's states exact at 30 SCARAs, 120 joints; copy
+30's wrong at 31 copies) and fails at 128."""
+MAX_COPIES = (STATE_COORDINATES - 7) // _JOINTS
+"""The most SCARAs one batched world holds (30)."""
 
 
 def exact_batch(env_kwargs: dict) -> bool:
@@ -96,6 +103,11 @@ def batched_urdf(copies: int, spacing: float = DEFAULT_SPACING) -> str:
     """
     if isinstance(copies, bool) or not isinstance(copies, (int, np.integer)) or copies < 1:
         raise ValueError(f"copies must be a positive integer, got {copies!r}")
+    if copies > MAX_COPIES:
+        raise ValueError(
+            f"a batched world holds at most {MAX_COPIES} SCARAs (pybullet reads the states of "
+            f"at most {STATE_COORDINATES - 7} joints of one body), got {copies}"
+        )
     source = ET.fromstring(_urdf_text())
     links = {link.get("name"): link for link in source.findall("link")}
     joints = source.findall("joint")

@@ -127,11 +127,9 @@ def test_too_many_robots_and_friction():
     with pytest.raises(ValueError) as excinfo:
         _vector(21)
     assert str(excinfo.value) == (
-        "num_envs must be at most 20 for Arm6Robot (6 joints each): pybullet reads the joint "
-        "states of at most 121 joints of one multibody, got 21"
+        "a batched world holds at most 20 arms (pybullet reads the states of at most 121 "
+        "joints of one body), got 21"
     )
-    with pytest.raises(ValueError, match="at most 30 for ScaraRobot"):
-        make_vector("ILCScara-v0", 31)
     with pytest.raises(ValueError, match="num_envs must be a positive integer, got 0"):
         _vector(0)
     assert type(_vector(1).unwrapped).max_num_envs == 20

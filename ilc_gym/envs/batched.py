@@ -43,6 +43,7 @@ from ilc_gym.envs.batched_world import (
     CopyStops,
     RobotCopy,
     exact_batch,
+    max_copies,
 )
 from ilc_gym.envs.manipulator import ManipulatorRobot, SafetyStop
 from ilc_gym.envs.scara_robot import (
@@ -53,10 +54,13 @@ from ilc_gym.envs.scara_robot import (
     ScaraRobot,
 )
 
-__all__ = ["BatchedScaraWorld", "ScaraCopy", "batched_urdf", "exact_batch"]
+__all__ = ["MAX_COPIES", "BatchedScaraWorld", "ScaraCopy", "batched_urdf", "exact_batch"]
 
 _JOINTS = len(JOINT_NAMES)
 _QUILL = JOINT_NAMES.index("quill")
+MAX_COPIES = max_copies(ScaraRobot)
+"""The most SCARAs one batched world holds (30: :data:`~ilc_gym.envs.batched_world.MAX_JOINTS`
+// 4 joints)."""
 
 
 def batched_urdf(copies: int, spacing: float = DEFAULT_SPACING) -> str:
@@ -83,6 +87,7 @@ class BatchedScaraWorld(BatchedWorld):
     """
 
     ROBOT = ScaraRobot
+    ROBOTS = "SCARAs"
 
     def __init__(self, copies: int, physics_hz: float, *, spacing: float = DEFAULT_SPACING) -> None:
         super().__init__(copies, physics_hz, spacing=spacing)

@@ -30,12 +30,15 @@ import pybullet
 from ilc_gym.envs.arm6 import ILCArm6Env
 from ilc_gym.envs.arm6_robot import GRAVITY_STIFFNESS_STEP, JOINT_NAMES, Arm6Robot
 from ilc_gym.envs.batched_vector import BatchedRobotVectorEnv, CopyEnv
-from ilc_gym.envs.batched_world import BatchedWorld, CopyStops, RobotCopy
+from ilc_gym.envs.batched_world import BatchedWorld, CopyStops, RobotCopy, max_copies
 from ilc_gym.envs.manipulator import SafetyStop
 
-__all__ = ["Arm6Copy", "Arm6CopyEnv", "BatchedArm6VectorEnv", "BatchedArm6World"]
+__all__ = ["MAX_COPIES", "Arm6Copy", "Arm6CopyEnv", "BatchedArm6VectorEnv", "BatchedArm6World"]
 
 _JOINTS = len(JOINT_NAMES)
+MAX_COPIES = max_copies(Arm6Robot)
+"""The most arms one batched world holds (20: :data:`~ilc_gym.envs.batched_world.MAX_JOINTS`
+// 6 joints)."""
 
 
 class BatchedArm6World(BatchedWorld):
@@ -51,6 +54,7 @@ class BatchedArm6World(BatchedWorld):
     """
 
     ROBOT = Arm6Robot
+    ROBOTS = "arms"
 
     def _on_load(self) -> None:
         client, count = self.sim.client, self.copies * _JOINTS

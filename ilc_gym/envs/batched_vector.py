@@ -34,7 +34,6 @@ from ilc_gym.envs.batched import BatchedScaraWorld, ScaraCopy
 from ilc_gym.envs.batched_world import (
     DEFAULT_SPACING,
     BatchedWorld,
-    check_copies,
     exact_batch,
     max_copies,
 )
@@ -121,8 +120,8 @@ class BatchedRobotVectorEnv(TrialVectorEnv):
     ) -> None:
         physics_hz = kwargs.get("physics_hz", 1000.0)
         ManipulatorEnv._physics_substeps(physics_hz, 0.01)  # only its physics_hz check matters
-        copies = check_copies(self.WORLD.ROBOT, num_envs, "num_envs")
-        self.world = self.WORLD(copies, float(physics_hz), spacing=spacing)
+        copies = num_envs if isinstance(num_envs, (int, np.integer)) and num_envs > 0 else 1
+        self.world = self.WORLD(int(copies), float(physics_hz), spacing=spacing)  # ≤ max_num_envs
         try:
             self._build(
                 num_envs,

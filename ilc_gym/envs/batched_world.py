@@ -66,6 +66,7 @@ from ilc_gym.envs.manipulator import ManipulatorRobot, SafetyStop
 __all__ = [
     "DEFAULT_SPACING",
     "MAX_JOINTS",
+    "STATE_COORDINATES",
     "BatchedWorld",
     "CopyStops",
     "RobotCopy",
@@ -77,9 +78,11 @@ __all__ = [
 
 DEFAULT_SPACING = 2.0
 """Distance between neighbouring copies along y, m (a SCARA reaches 0.65 m, the arm 0.71 m)."""
-MAX_JOINTS = 121
-"""The most joints of one multibody whose joint states pybullet reads correctly: 128
-position coordinates less the base's 7 (module docstring)."""
+STATE_COORDINATES = 128
+"""Position coordinates of one body that pybullet's state transfer holds, 7 of them the base's
+pose (module docstring)."""
+MAX_JOINTS = STATE_COORDINATES - 7
+"""The most joints of one multibody whose joint states pybullet reads correctly (121)."""
 
 
 def exact_batch(env_kwargs: dict) -> bool:
@@ -94,18 +97,16 @@ def max_copies(robot: type[ManipulatorRobot]) -> int:
     return MAX_JOINTS // len(robot.JOINT_NAMES)
 
 
-def check_copies(robot: type[ManipulatorRobot], copies: Any, name: str = "copies") -> int:
+def check_copies(robot: type[ManipulatorRobot], copies: Any, robots: str = "robots") -> int:
     """``copies`` as an int, or ``ValueError`` unless it is an integer in
-    1..:func:`max_copies` (``name``: the argument's name in the message)."""
+    1..:func:`max_copies` (``robots``: what the message calls the copies, e.g. "arms")."""
     if isinstance(copies, bool) or not isinstance(copies, (int, np.integer)) or copies < 1:
-        raise ValueError(f"{name} must be a positive integer, got {copies!r}")
+        raise ValueError(f"copies must be a positive integer, got {copies!r}")
     most = max_copies(robot)
     if copies > most:
-        joints = len(robot.JOINT_NAMES)
         raise ValueError(
-            f"{name} must be at most {most} for {robot.__name__} ({joints} joints each): "
-            f"pybullet reads the joint states of at most {MAX_JOINTS} joints of one "
-            f"multibody, got {copies}"
+            f"a batched world holds at most {most} {robots} (pybullet reads the states of at "
+            f"most {MAX_JOINTS} joints of one body), got {copies}"
         )
     return int(copies)
 
@@ -182,9 +183,11 @@ class BatchedWorld:
     """
 
     ROBOT: ClassVar[type[ManipulatorRobot]]
+    ROBOTS: ClassVar[str]
+    """What messages call the copies (e.g. "arms")."""
 
     def __init__(self, copies: int, physics_hz: float, *, spacing: float = DEFAULT_SPACING) -> None:
-        self.copies = check_copies(self.ROBOT, copies)
+        self.copies = check_copies(self.ROBOT, copies, self.ROBOTS)
         self.joints = len(self.ROBOT.JOINT_NAMES)
         self.urdf = batched_urdf(self.ROBOT.URDF_FILE, copies, spacing)
         self.sim = BulletSim(physics_hz)

@@ -225,7 +225,7 @@ def test_train_batches_automatically_and_the_cli_option_forces_or_refuses(tmp_pa
 # -- the vector env's extras the batch uses ------------------------------------------------
 
 
-@pytest.mark.parametrize("env_id", ["ILCLinear-v0", "ILCScara-v0"])
+@pytest.mark.parametrize("env_id", ["ILCLinear-v0", "ILCScara-v0", "ILCArm6-v0"])
 def test_rebuild_and_subset_steps_keep_every_sub_env_a_single_env(env_id):
     """Sub-env 1 rebuilt with other options runs the single env of those options; a subset
     step runs only its sub-envs, and the others' next trials are unchanged."""
@@ -260,7 +260,7 @@ def test_rebuild_and_subset_steps_keep_every_sub_env_a_single_env(env_id):
     with pytest.raises(ValueError, match="k must be"):
         vec.rebuild(3, {})
     assert vec.bit_identical
-    if env_id == "ILCScara-v0":
+    if env_id != "ILCLinear-v0":
         vec.rebuild(2, {"coulomb_friction": 0.1})
         assert not vec.bit_identical
     vec.close()

@@ -356,6 +356,155 @@ class _Recorder:
         )
 
 
+def _check_trials(trials: Any, record: str) -> None:
+    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
+        raise ValueError(f"trials must be a positive integer, got {trials!r}")
+    if record not in RECORDS:
+        raise ValueError(f"record must be one of {RECORDS}, got {record!r}")
+
+
+class _Campaign:
+    """One campaign between its trials, for :func:`run_campaign` and :func:`run_campaigns`:
+    its agent and next command, its :class:`_Recorder`, its log and its checkpoint.
+
+    The loop that owns the env(s) calls :meth:`start` after the seeded reset, :meth:`begin`
+    for the first command, then per trial j: :meth:`store` (the step's error (p, n) and
+    info), :meth:`learn` (the next command) and :meth:`end_trial` (its time, log,
+    checkpoint), and finally :meth:`close` and :meth:`history`. Construction loads ``resume``
+    (so ``seed`` is the checkpoint's) and checks the arguments, before any env is touched.
+    """
+
+    def __init__(
+        self,
+        agent: Agent | None,
+        trials: int,
+        seed: int | None,
+        record: str,
+        stop_on_divergence: bool,
+        checkpoint: str | Path | None,
+        resume: str | Path | None,
+    ) -> None:
+        self.saved = None
+        if resume is not None:
+            from ilc_gym.checkpoint import load_checkpoint
+
+            self.saved = load_checkpoint(resume, agent)
+            agent, seed = self.saved.agent, self.saved.seed
+            if self.saved.history.record != record:
+                raise ValueError(
+                    f"{resume} recorded with record={self.saved.history.record!r}, not {record!r}"
+                )
+            if self.saved.history.trials >= trials:
+                raise ValueError(
+                    f"{resume} already holds {self.saved.history.trials} trials; ask for more "
+                    "than that"
+                )
+        elif agent is None:
+            raise ValueError("agent is required unless resume= names a checkpoint")
+        if checkpoint is not None:
+            from ilc_gym.agents import ILCAgent
+
+            if not isinstance(agent, ILCAgent):
+                raise TypeError(
+                    f"checkpoint= needs an ILCAgent law (its state is saved), got a "
+                    f"{type(agent).__name__}"
+                )
+        self.agent, self.seed, self.trials, self.record = agent, seed, int(trials), record
+        self.stop_on_divergence = stop_on_divergence
+        self.checkpoint, self.resume = checkpoint, resume
+        self.trial_log: Any = None
+        self.first = self.done = self.logged = 0
+        self.stopped = False
+
+    def start(
+        self,
+        env: Any,
+        reference: np.ndarray,
+        dt: float,
+        joint_names: Sequence[str],
+        metadata: dict[str, Any] | None,
+        log: str | Path | None,
+    ) -> None:
+        """After the seeded reset of ``env`` (the env whose state a checkpoint saves and
+        ``resume`` loads): the recorder, the resumed trials and the log."""
+        self.env, self.reference, self.dt = env, np.asarray(reference, dtype=float), float(dt)
+        p, n = self.reference.shape
+        self.meta = dict(metadata or {})
+        self.meta.setdefault("joint_names", list(joint_names))
+        self.rec = _Recorder(self.record, self.trials, p, n)
+        if self.saved is not None:
+            if not np.array_equal(self.saved.history.reference, self.reference):
+                raise ValueError(f"{self.resume} was saved on an env with another reference")
+            self.rec.restore(self.saved.history)
+            self.meta = {**self.saved.history.metadata, **self.meta}
+            self.first = self.done = self.logged = self.saved.history.trials
+            _load_env_state(env, self.saved.env_state)
+        if log is not None:
+            from ilc_gym.trial_log import TrialLog
+
+            self.trial_log = TrialLog(log, self.reference, self.dt, self.meta)
+
+    def begin(self) -> None:
+        """The command of the first trial to run (the checkpoint's, or ``agent.reset``)."""
+        if self.saved is not None:
+            self.command, self.probe = self.saved.command, self.saved.probe
+        else:
+            self.command = np.asarray(self.agent.reset(self.reference, self.dt), dtype=float)
+            self.probe = bool(getattr(self.agent, "last_was_probe", False))
+
+    @property
+    def running(self) -> bool:
+        """Whether trials remain (not all asked for have run, and no divergence stop)."""
+        return self.done < self.trials and not self.stopped
+
+    def store(self, j: int, error: np.ndarray, info: dict[str, Any], seconds: float) -> None:
+        """Record trial ``j`` (its error, step info and time so far, s)."""
+        self.rec.store(j, error, info, self.probe)
+        self.error, self.applied = error, info["command"]
+        # trial j is recorded, its time so far included (an interrupt in the update that
+        # follows keeps it with the time of its step)
+        self.rec.seconds[j] = seconds
+        self.done = j + 1
+        self.stopped = bool(self.rec.diverged[j]) and self.stop_on_divergence
+
+    def learn(self) -> None:
+        """The next trial's command from the stored trial's error (if a next trial runs)."""
+        if self.running:
+            self.command = np.asarray(self.agent.update(self.error), dtype=float)
+            self.probe = bool(getattr(self.agent, "last_was_probe", False))
+
+    def end_trial(self, seconds: float) -> None:
+        """The stored trial's whole time (s), then its log entry and the checkpoint."""
+        j = self.done - 1
+        self.rec.seconds[j] = seconds
+        if self.trial_log is not None:
+            _log_trial(self.trial_log, self.rec, j, self.error, self.applied)
+            self.logged = j + 1
+        if self.checkpoint is not None and self.running:
+            from ilc_gym.checkpoint import save_checkpoint
+
+            history = self.rec.history(self.done, self.reference, self.dt, False, self.meta)
+            save_checkpoint(
+                self.checkpoint,
+                self.agent,
+                history,
+                self.command,
+                self.probe,
+                self.env,
+                self.seed,
+            )
+
+    def close(self, completed: bool) -> None:
+        """Close the log (a trial interrupted in its update is logged first)."""
+        if self.trial_log is not None:
+            if self.logged < self.done:
+                _log_trial(self.trial_log, self.rec, self.done - 1, self.error, self.applied)
+            self.trial_log.close("finished" if completed else "interrupted")
+
+    def history(self, interrupted: bool) -> History:
+        return self.rec.history(self.done, self.reference, self.dt, interrupted, self.meta)
+
+
 def run_campaign(
     env: Any,
     agent: Agent | None,
@@ -399,42 +548,10 @@ def run_campaign(
         resume: a checkpoint file: continue that campaign (same env configuration, agent
             law and ``record``); trials k+1… equal the uninterrupted campaign's bit for bit.
     """
-    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
-        raise ValueError(f"trials must be a positive integer, got {trials!r}")
-    if record not in RECORDS:
-        raise ValueError(f"record must be one of {RECORDS}, got {record!r}")
-    saved = None
-    if resume is not None:
-        from ilc_gym.checkpoint import load_checkpoint
-
-        saved = load_checkpoint(resume, agent)
-        agent, seed = saved.agent, saved.seed
-        if saved.history.record != record:
-            raise ValueError(
-                f"{resume} recorded with record={saved.history.record!r}, not {record!r}"
-            )
-        if saved.history.trials >= trials:
-            raise ValueError(
-                f"{resume} already holds {saved.history.trials} trials; ask for more than that"
-            )
-    elif agent is None:
-        raise ValueError("agent is required unless resume= names a checkpoint")
-    if checkpoint is not None:
-        from ilc_gym.agents import ILCAgent
-
-        if not isinstance(agent, ILCAgent):
-            raise TypeError(
-                f"checkpoint= needs an ILCAgent law (its state is saved), got a "
-                f"{type(agent).__name__}"
-            )
-    _, info = env.reset(seed=seed)
-    reference = np.asarray(info["reference"], dtype=float)
-    dt = float(info["dt"])
-    p, n = reference.shape
-    meta = dict(metadata or {})
-    meta.setdefault("joint_names", list(info.get("joint_names", [])))
-    rec = _Recorder(record, trials, p, n)
-
+    _check_trials(trials, record)
+    campaign = _Campaign(agent, trials, seed, record, stop_on_divergence, checkpoint, resume)
+    _, info = env.reset(seed=campaign.seed)
+    campaign.start(env, info["reference"], info["dt"], info.get("joint_names", []), metadata, log)
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -445,61 +562,25 @@ def run_campaign(
             unit="trial",
             leave=False,
         )
-    first = 0
-    if saved is not None:
-        if not np.array_equal(saved.history.reference, reference):
-            raise ValueError(f"{resume} was saved on an env with another reference")
-        rec.restore(saved.history)
-        meta = {**saved.history.metadata, **meta}
-        first = saved.history.trials
-        _load_env_state(env, saved.env_state)
-    trial_log = None
-    if log is not None:
-        from ilc_gym.trial_log import TrialLog
-
-        trial_log = TrialLog(log, reference, dt, meta)
-    done = first
-    logged = first
     interrupted = completed = False
-    error = None
     try:
         start = time.perf_counter()
-        if saved is not None:
-            command, next_probe = saved.command, saved.probe
-        else:
-            command = np.asarray(agent.reset(reference, dt), dtype=float)
-            next_probe = bool(getattr(agent, "last_was_probe", False))
+        campaign.begin()
         if bar is not None:
-            bar.update(first)
-        for j in range(first, trials):
+            bar.update(campaign.first)
+        for j in range(campaign.first, trials):
             if j > 0:
                 env.reset()
-            error, _, _, _, step_info = env.step(command)
-            rec.store(j, error, step_info, next_probe)
-            applied = step_info["command"]
-            # trial j is recorded, its time so far included (an interrupt in the update
-            # below keeps it with the time of its step)
-            rec.seconds[j] = time.perf_counter() - start
-            done = j + 1
-            stop = rec.diverged[j] and stop_on_divergence
-            if j + 1 < trials and not stop:
-                command = np.asarray(agent.update(error), dtype=float)
-                next_probe = bool(getattr(agent, "last_was_probe", False))
+            error, _, _, _, step_info = env.step(campaign.command)
+            campaign.store(j, error, step_info, time.perf_counter() - start)
+            campaign.learn()
             now = time.perf_counter()
-            rec.seconds[j] = now - start
+            campaign.end_trial(now - start)
             start = now
-            if trial_log is not None:
-                _log_trial(trial_log, rec, j, error, applied)
-                logged = j + 1
-            if checkpoint is not None and j + 1 < trials and not stop:
-                from ilc_gym.checkpoint import save_checkpoint
-
-                history = rec.history(done, reference, dt, False, meta)
-                save_checkpoint(checkpoint, agent, history, command, next_probe, env, seed)
             if bar is not None:
                 bar.update(1)
-                bar.set_postfix(rms=f"{rec.rms[j]:.3g}")
-            if stop:
+                bar.set_postfix(rms=f"{campaign.rec.rms[j]:.3g}")
+            if not campaign.running:
                 break
         completed = True
     except KeyboardInterrupt:
@@ -509,16 +590,26 @@ def run_campaign(
     finally:
         if bar is not None:
             bar.close()
-        if trial_log is not None:
-            if logged < done:  # interrupted in the update: log the trial that ran
-                _log_trial(trial_log, rec, done - 1, error, applied)
-            trial_log.close("finished" if completed else "interrupted")
-    return rec.history(done, reference, dt, interrupted, meta)
+        campaign.close(completed)
+    return campaign.history(interrupted)
+
+
+def _per_campaign(value: Any, count: int, name: str) -> list[Any]:
+    """``value`` as ``count`` entries: ``None`` → all ``None``, else a sequence of that many
+    (``ValueError`` otherwise)."""
+    if value is None:
+        return [None] * count
+    if isinstance(value, (str, Path)):
+        raise ValueError(f"{name} must be a sequence of {count} paths (one per sub-env)")
+    entries = list(value)
+    if len(entries) != count:
+        raise ValueError(f"{name} must have {count} entries (one per sub-env), got {len(entries)}")
+    return entries
 
 
 def run_campaigns(
     vector_env: Any,
-    agents: Sequence[Agent],
+    agents: Sequence[Agent | None],
     trials: int,
     seeds: Sequence[int | None],
     progress: bool = False,
@@ -527,6 +618,9 @@ def run_campaigns(
     interruptible: bool = False,
     metadata: dict[str, Any] | Sequence[dict[str, Any]] | None = None,
     record: str = "all",
+    log: Sequence[str | Path | None] | None = None,
+    checkpoint: Sequence[str | Path | None] | None = None,
+    resume: Sequence[str | Path | None] | None = None,
 ) -> list[History]:
     """Run one campaign per sub-env of ``vector_env`` at once and return their histories.
 
@@ -534,34 +628,41 @@ def run_campaigns(
     ``seeds[k]``; each vector step is one trial of every sub-env, so the robots of a batched
     world (``gymnasium.make_vec("ILCScara-v0", num_envs=N,
     vectorization_mode="vector_entry_point")``) share its physics steps. History k equals
-    :func:`run_campaign` on a single env of the same configuration with ``seeds[k]`` (every
-    field but ``trial_seconds``, which is the vector step's time shared equally among the
-    campaigns still running plus the agent's own update).
+    :func:`run_campaign` on a single env of the same configuration with ``seeds[k]`` and the
+    same ``log``/``checkpoint``/``resume`` files (every field but ``trial_seconds``, which is
+    the vector step's time shared equally among the campaigns still running plus the agent's
+    own update), and writes the same files.
 
     Args:
         vector_env: a Gymnasium ``VectorEnv`` of trial-contract sub-envs whose
             ``metadata["autoreset_mode"]`` is ``AutoresetMode.DISABLED`` (every step ends
-            every episode; this loop resets between trials, as :func:`run_campaign` does).
-        agents: one agent per sub-env (``reset``/``update`` on (p, n) arrays).
-        trials: trials per campaign (≥ 1).
-        seeds: one seed per sub-env (``None``: unseeded).
-        progress: a tqdm bar over the trials.
+            every episode; this loop resets between trials, as :func:`run_campaign` does);
+            with ``checkpoint`` or ``resume`` its ``unwrapped.envs`` must be the sub-envs
+            (as :class:`~ilc_gym.envs.trial_vector.TrialVectorEnv`'s are).
+        agents: one agent per sub-env (``reset``/``update`` on (p, n) arrays; ``None`` where
+            ``resume`` names a checkpoint: its agent).
+        trials: trials per campaign (≥ 1; with ``resume``, including the checkpoint's).
+        seeds: one seed per sub-env (``None``: unseeded; a resumed campaign's is its
+            checkpoint's).
+        progress: a tqdm bar over the vector steps.
         stop_on_divergence: a campaign ends after a trial its sub-env reports as diverged;
             its sub-env keeps stepping with its last command (results discarded) until every
-            campaign has ended.
-        interruptible: a KeyboardInterrupt returns what finished (``interrupted=True``).
+            campaign has ended. So do the sub-envs of campaigns that resumed later and have
+            run all their trials.
+        interruptible: a KeyboardInterrupt returns what finished: every campaign that still
+            had trials to run is ``interrupted``, with its trials so far (a trial whose
+            agent update was interrupted kept, as :func:`run_campaign` keeps it).
         metadata: one dict for every history, or one per sub-env (the joint names are added).
         record: as :func:`run_campaign`'s (:data:`RECORDS`).
-
-    ``log``, ``checkpoint`` and ``resume`` are single-campaign features: use
-    :func:`run_campaign` for them.
+        log: ``None`` or one HDF5 file (or ``None``) per campaign, as :func:`run_campaign`'s.
+        checkpoint: ``None`` or one checkpoint file (or ``None``) per campaign, rewritten
+            after each of its trials, as :func:`run_campaign`'s.
+        resume: ``None`` or one checkpoint file (or ``None``: a new campaign) per sub-env;
+            campaigns resumed at different trials run side by side, each from its own.
     """
     from gymnasium.vector import AutoresetMode
 
-    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
-        raise ValueError(f"trials must be a positive integer, got {trials!r}")
-    if record not in RECORDS:
-        raise ValueError(f"record must be one of {RECORDS}, got {record!r}")
+    _check_trials(trials, record)
     count = int(vector_env.num_envs)
     agents, seeds = list(agents), list(seeds)
     if len(agents) != count or len(seeds) != count:
@@ -569,6 +670,9 @@ def run_campaigns(
             f"need one agent and one seed per sub-env ({count}), got {len(agents)} agents "
             f"and {len(seeds)} seeds"
         )
+    logs = _per_campaign(log, count, "log")
+    checkpoints = _per_campaign(checkpoint, count, "checkpoint")
+    resumes = _per_campaign(resume, count, "resume")
     mode = vector_env.metadata.get("autoreset_mode")
     if mode != AutoresetMode.DISABLED:
         raise ValueError(
@@ -581,47 +685,74 @@ def run_campaigns(
         metas = [dict(m) for m in metadata]
         if len(metas) != count:
             raise ValueError(f"metadata must be one dict or {count} dicts, got {len(metas)}")
-    _, info = vector_env.reset(seed=seeds)
+    sub_envs: list[Any] = [None] * count
+    if any(c is not None for c in (*checkpoints, *resumes)):
+        sub_envs = list(getattr(vector_env.unwrapped, "envs", ()))
+        if len(sub_envs) != count:
+            raise TypeError(
+                "checkpoint= and resume= need a vector env whose unwrapped.envs are its "
+                f"{count} sub-envs (a TrialVectorEnv), got {type(vector_env.unwrapped).__name__}"
+            )
+    campaigns = [
+        _Campaign(
+            agents[k],
+            trials,
+            seeds[k],
+            record,
+            stop_on_divergence,
+            checkpoints[k],
+            resumes[k],
+        )
+        for k in range(count)
+    ]
+    _, info = vector_env.reset(seed=[c.seed for c in campaigns])
     references = np.asarray(info["reference"], dtype=float)
-    dts = [float(d) for d in np.asarray(info["dt"])]
-    _, p, n = references.shape
-    for k in range(count):
-        metas[k].setdefault("joint_names", list(np.asarray(info["joint_names"])[k]))
-    recs = [_Recorder(record, trials, p, n) for _ in range(count)]
-    running = list(range(count))
-    done = [0] * count
+    names = np.asarray(info["joint_names"])
+    try:
+        for k, campaign in enumerate(campaigns):
+            campaign.start(
+                sub_envs[k],
+                references[k].copy(),
+                float(np.asarray(info["dt"])[k]),
+                list(names[k]),
+                metas[k],
+                logs[k],
+            )
+    except BaseException:
+        for campaign in campaigns:
+            campaign.close(False)
+        raise
+    firsts = np.array([c.first for c in campaigns])
+    steps = int(np.max(trials - firsts))
     interrupted = False
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=trials, desc=f"{count} campaigns", unit="trial", leave=False)
+        bar = tqdm(total=steps, desc=f"{count} campaigns", unit="trial", leave=False)
+    running = list(range(count))
     try:
         start = time.perf_counter()
-        commands, probes = [], []
-        for k in range(count):
-            commands.append(np.asarray(agents[k].reset(references[k], dts[k]), dtype=float))
-            probes.append(bool(getattr(agents[k], "last_was_probe", False)))
+        for campaign in campaigns:
+            campaign.begin()
         shared = (time.perf_counter() - start) / count
-        for j in range(trials):
+        for s in range(steps):
             start = time.perf_counter()
-            if j > 0:
+            if s > 0:
                 vector_env.reset()
-            errors, _, _, _, infos = vector_env.step(np.stack(commands))
+            elif np.any(firsts > 0):  # resumed campaigns: the reset after the loaded state
+                vector_env.reset(options={"reset_mask": firsts > 0})
+            errors, _, _, _, infos = vector_env.step(np.stack([c.command for c in campaigns]))
             shared += (time.perf_counter() - start) / len(running)
-            for k in list(running):
-                start = time.perf_counter()
+            for k in running:  # every trial of this step recorded before any update
                 step_info = {key: infos[key][k] for key in _STORED_INFO if key in infos}
-                recs[k].store(j, errors[k], step_info, probes[k])
-                done[k] = j + 1
-                stop = recs[k].diverged[j] and stop_on_divergence
-                if j + 1 < trials and not stop:
-                    commands[k] = np.asarray(agents[k].update(errors[k]), dtype=float)
-                    probes[k] = bool(getattr(agents[k], "last_was_probe", False))
-                recs[k].seconds[j] = shared + time.perf_counter() - start
-                if stop:
-                    running.remove(k)
+                campaigns[k].store(int(firsts[k]) + s, errors[k], step_info, shared)
+            for k in running:
+                start = time.perf_counter()
+                campaigns[k].learn()
+                campaigns[k].end_trial(shared + time.perf_counter() - start)
             shared = 0.0
+            running = [k for k in running if campaigns[k].running]
             if bar is not None:
                 bar.update(1)
             if not running:
@@ -633,10 +764,9 @@ def run_campaigns(
     finally:
         if bar is not None:
             bar.close()
-    return [
-        recs[k].history(done[k], references[k].copy(), dts[k], interrupted, metas[k])
-        for k in range(count)
-    ]
+        for campaign in campaigns:
+            campaign.close(not campaign.running)
+    return [c.history(interrupted and c.running) for c in campaigns]
 
 
 _STORED_INFO = ("command", "rms", "rms_per_joint", "diverged", "tool_rms")

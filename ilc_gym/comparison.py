@@ -355,16 +355,19 @@ def compare(
     the campaign) that finished are kept and ``interrupted`` is set.
 
     ``workers`` > 1 runs the campaigns on a local process pool
-    (:func:`ilc_gym.sweep.executor.execute`), each in its own env built from ``env_kwargs``:
-    the same numbers as the sequential run (``workers=1``, one env for every campaign).
+    (:func:`ilc_gym.sweep.executor.execute`), each in its own env built from ``env_kwargs``
+    (or each batch in its own vector env): the same numbers as the sequential run
+    (``workers=1``, one env for every campaign).
 
-    ``batch``: with ``workers=1``, an env with a native vector env (``ILCScara-v0``: its
-    robots in one physics world, :mod:`ilc_gym.envs.batched_vector`; ``ILCLinear-v0``: one
-    filtered array, :mod:`ilc_gym.envs.linear_vector`) runs up to ``batch``
-    campaigns at once (:func:`ilc_gym.trial.run_campaigns`; default :data:`DEFAULT_BATCH`,
-    the benchmark's best), with the same numbers as one campaign after the other; only when
-    the vector env says its sub-envs are bit-identical to single envs (``bit_identical``;
-    not with Coulomb friction on the SCARA), else one after the other. ``batch=1``: never.
+    ``batch``: an env with a native vector env (``ILCScara-v0``: its robots in one physics
+    world, :mod:`ilc_gym.envs.batched_vector`; ``ILCLinear-v0``: one filtered array,
+    :mod:`ilc_gym.envs.linear_vector`) runs up to ``batch`` campaigns at once
+    (:func:`ilc_gym.trial.run_campaigns`; default :data:`DEFAULT_BATCH`, the benchmark's
+    best), with the same numbers as one campaign after the other; only when the vector env
+    says its sub-envs are bit-identical to single envs (``bit_identical``; not with Coulomb
+    friction on the SCARA), else one after the other. ``batch=1``: never. With ``workers``
+    > 1 each worker runs batches (chunks of agents × seeds, at least one per worker,
+    :func:`ilc_gym.sweep.executor.plan`).
 
     Raises ``ValueError`` for an unknown env id, agent or parameter, bad env arguments or a
     value a law rejects — all before the first trial runs.
@@ -425,7 +428,7 @@ def compare(
     finally:
         env.close()
     if workers > 1:
-        _run_pool(result, int(workers), progress, None if out is None else Path(out))
+        _run_pool(result, int(workers), int(batch), progress, None if out is None else Path(out))
         env = make_env(env_id, kwargs)
         try:
             _add_tool_paths(env, result, video, video_every)
@@ -445,8 +448,11 @@ def _kept(history: History, name: str, seed: int, out: Path | None) -> History:
     return history.thinned(learned[-1:])
 
 
-def _run_pool(result: Comparison, workers: int, progress: bool, out: Path | None) -> None:
-    """The campaigns of ``result`` as cells on a process pool, kept in run order."""
+def _run_pool(
+    result: Comparison, workers: int, batch: int, progress: bool, out: Path | None
+) -> None:
+    """The campaigns of ``result`` as cells on a process pool (up to ``batch`` of them per
+    task, :func:`ilc_gym.sweep.executor.plan`), kept in run order."""
     from ilc_gym.sweep.executor import execute
     from ilc_gym.sweep.spec import Cell
 
@@ -471,7 +477,7 @@ def _run_pool(result: Comparison, workers: int, progress: bool, out: Path | None
         bar = tqdm(total=len(cells), desc="campaigns", unit="run")
     finished: dict[int, History] = {}
     try:
-        for index, cell_result in execute(cells, workers=workers, keep_history=True):
+        for index, cell_result in execute(cells, workers=workers, keep_history=True, batch=batch):
             if cell_result.error is not None:
                 raise ValueError(
                     f"campaign {cells[index].agent} seed "

@@ -170,20 +170,22 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch, ca
         return real(cell, keep_history)
 
     monkeypatch.setattr(executor, "run_cell", interrupting)
-    assert sweep(str(spec), "--out", str(out), "--workers", "1") == 130
+    assert sweep(str(spec), "--out", str(out), "--workers", "1", "--batch", "1") == 130
     assert "rerun the same command to resume" in capsys.readouterr().err
     assert len(rows(out)) == 3  # every finished cell kept, the one in flight lost
     assert json.loads((out / "sweep.json").read_text())["status"] == "interrupted"
 
     calls.clear()
     monkeypatch.setattr(executor, "run_cell", lambda c, k=False: (calls.append(c), real(c, k))[1])
-    assert sweep(str(spec), "--out", str(out), "--workers", "1") == 0
+    assert sweep(str(spec), "--out", str(out), "--workers", "1", "--batch", "1") == 0
     assert len(calls) == CELLS - 3
     done = rows(out)
     assert len(done) == CELLS
     assert len({tuple(r.values()) for r in done}) == CELLS
     calls.clear()
-    assert sweep(str(spec), "--out", str(out), "--workers", "1") == 0  # nothing left to do
+    assert (
+        sweep(str(spec), "--out", str(out), "--workers", "1", "--batch", "1") == 0
+    )  # nothing left to do
     assert calls == []
     assert {p.name for p in out.glob("map_*.png")} == {
         f"map_{a}_{m}.png"
@@ -200,7 +202,7 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch, ca
     line = error_of(capsys, str(spec), "--out", str(out))
     assert "holds a sweep of another spec" in line
     calls.clear()
-    assert sweep(str(spec), "--out", str(out), "--workers", "1", "--force") == 0
+    assert sweep(str(spec), "--out", str(out), "--workers", "1", "--batch", "1", "--force") == 0
     assert len(calls) == CELLS
     assert len(rows(out)) == CELLS
 
@@ -211,7 +213,7 @@ def test_ctrl_c_stops_the_pool_and_keeps_finished_rows(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
     command = [sys.executable, "-m", "ilc_gym.cli", "sweep", str(spec), "--out", str(out)]
     proc = popen_interruptible(
-        [*command, "--workers", "2", "--no-progress"],
+        [*command, "--workers", "2", "--batch", "1", "--no-progress"],
         env=env,
         stderr=subprocess.PIPE,
         text=True,
@@ -259,16 +261,17 @@ def local_ray():
 
 def test_identical_rows_in_process_pool_and_ray(tmp_path, local_ray):
     spec = write_spec(tmp_path)
-    runs = {
-        "single": ["--workers", "1"],
-        "pool": ["--workers", "2"],
-        "ray": ["--ray"],
+    runs = {  # every executor batches the cells (one env configuration) unless --batch 1
+        "single": ["--workers", "1", "--batch", "1"],
+        "pool": ["--workers", "2", "--batch", "1"],
+        "ray": ["--ray", "--batch", "1"],
+        "ray-batched": ["--ray", "--batch", "4"],
     }
     for name, options in runs.items():
         assert sweep(str(spec), "--out", str(tmp_path / name), *options) == 0
         assert len(rows(tmp_path / name)) == CELLS
-    assert numbers(tmp_path / "single") == numbers(tmp_path / "pool")
-    assert numbers(tmp_path / "single") == numbers(tmp_path / "ray")
+    for name in ("pool", "ray", "ray-batched"):
+        assert numbers(tmp_path / "single") == numbers(tmp_path / name), name
     assert local_ray.is_initialized()  # the sweep left the instance it found running
     # the rows carry compare's metrics: a campaign of phase-lead at 25 Hz diverges on tt3000
     by = {(r["agent"], r["cutoff_hz"], r["seed"]): r for r in rows(tmp_path / "single")}

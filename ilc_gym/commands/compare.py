@@ -80,9 +80,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         type=int,
         default=comparison.DEFAULT_BATCH,
         help=(
-            "with --workers 1, this many campaigns run at once on the env's native vector "
-            "env (ILCScara-v0: robots in one physics world; ILCLinear-v0), with the same "
-            f"numbers (default {comparison.DEFAULT_BATCH}; 1: one after the other)"
+            "this many campaigns run at once on the env's native vector env (ILCScara-v0: "
+            "robots in one physics world; ILCLinear-v0), with the same numbers; with "
+            "--workers N each worker runs such batches "
+            f"(default {comparison.DEFAULT_BATCH}; 1: one campaign at a time)"
         ),
     )
     parser.add_argument(

@@ -21,7 +21,7 @@ import numpy as np
 
 from ilc_gym.agents import catalogue
 from ilc_gym.agents.task import task_from_env
-from ilc_gym.comparison import make_env
+from ilc_gym.comparison import DEFAULT_BATCH, make_env
 from ilc_gym.sweep import maps, results
 from ilc_gym.sweep.executor import execute
 from ilc_gym.sweep.spec import Cell, SpecError, SweepSpec, load_spec, parse_spec
@@ -57,6 +57,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="ADDRESS",
         help="run the cells as Ray tasks: on a local instance, or on the cluster at ADDRESS "
         "(e.g. 10.0.0.1:6379 or auto)",
+    )
+    parser.add_argument(
+        "--batch",
+        type=int,
+        default=DEFAULT_BATCH,
+        metavar="N",
+        help=f"run up to N cells of one env configuration as one task on the env's native "
+        f"vector env (ILCScara-v0, ILCLinear-v0; same numbers; default {DEFAULT_BATCH}; "
+        "1 = one cell per task)",
     )
     parser.add_argument(
         "--force", action="store_true", help="start over in a folder that holds another sweep"
@@ -110,6 +119,8 @@ def check_values(spec: SweepSpec) -> None:
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     if args.workers < 1:
         parser.error(f"--workers must be a positive integer, got {args.workers}")
+    if args.batch < 1:
+        parser.error(f"--batch must be a positive integer, got {args.batch}")
     if args.ray is not None:
         try:
             import ray  # noqa: F401
@@ -134,6 +145,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         "executor": executor,
         "ray_address": args.ray or None,
         "workers": args.workers,
+        "batch": args.batch,
     }
     results.write_manifest(out, spec, args.spec, status="running", **status)
     skipped = len(cells) - len(todo)
@@ -167,6 +179,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
                     use_ray=args.ray is not None,
                     ray_address=args.ray or None,
                     keep_history=args.save_histories,
+                    batch=args.batch,
                 )
             ) as stream,
         ):

@@ -7,7 +7,16 @@ seeded campaign and reads its metrics off :func:`ilc_gym.comparison.summarize`. 
 shared between cells, so a cell's result does not depend on the process, the machine or the
 order it ran in.
 
-:func:`execute` yields ``(index, CellResult)`` as cells finish:
+**Batches.** Cells that share an env configuration (env id, env arguments, trials) whose env
+has a native vector env with sub-envs bit-identical to single envs (``vector_entry_point``
+and ``bit_identical``: ``ILCScara-v0`` without Coulomb friction, ``ILCLinear-v0``) run up to
+``batch`` at a time as one task, :func:`run_batch`: one vector env, one campaign per sub-env
+(:func:`ilc_gym.trial.run_campaigns`), the same numbers as :func:`run_cell` on each. A batch
+in which anything raises runs its cells again one by one with :func:`run_cell`, so a failing
+cell is reported alone and its batch's other cells still finish. :func:`plan` splits the
+cells into these tasks (at least one per worker where the cells allow it).
+
+:func:`execute` yields ``(index, CellResult)`` as cells finish (a batch's cells together):
 
 - ``workers=1`` (and no Ray): one after the other in this process;
 - ``workers=N``: a ``concurrent.futures.ProcessPoolExecutor`` of N processes started with the
@@ -15,8 +24,8 @@ order it ran in.
   PyBullet client must not be forked while it is live. Workers run numpy's BLAS on one
   thread (``OMP_NUM_THREADS=1`` and the like, unless set) and ignore SIGINT; a Ctrl-C in
   the parent cancels the queued cells and stops the workers;
-- ``use_ray=True``: one Ray task per cell (``num_cpus=1``) on a local instance of ``workers``
-  CPUs, or on the cluster at ``ray_address``; a Ctrl-C cancels the tasks in flight. An
+- ``use_ray=True``: one Ray task per cell or batch (``num_cpus=1``) on a local instance of
+  ``workers`` CPUs, or on the cluster at ``ray_address``; a Ctrl-C cancels the tasks in flight. An
   instance already running (``ray.is_initialized()``) is used as it is and left running.
 
 A cell that raises an ``Exception`` comes back as a result with ``error`` set (the other cells
@@ -26,6 +35,8 @@ go on); a ``KeyboardInterrupt`` propagates out of :func:`execute` after the clea
 from __future__ import annotations
 
 import contextlib
+import json
+import math
 import multiprocessing
 import os
 import signal
@@ -36,13 +47,32 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Any
 
-from ilc_gym.agents import catalogue
-from ilc_gym.agents.task import task_from_env
-from ilc_gym.comparison import SUMMARY_FIELDS, AgentRuns, make_env, summarize
-from ilc_gym.sweep.spec import Cell
-from ilc_gym.trial import History, run_campaign
+import gymnasium as gym
+import numpy as np
 
-__all__ = ["METRICS", "CellResult", "execute", "pool_context", "run_cell"]
+from ilc_gym.agents import catalogue
+from ilc_gym.agents.task import Task, task_from_env
+from ilc_gym.comparison import (
+    DEFAULT_BATCH,
+    SUMMARY_FIELDS,
+    AgentRuns,
+    _batched_env,
+    make_env,
+    summarize,
+)
+from ilc_gym.sweep.spec import Cell
+from ilc_gym.trial import History, run_campaign, run_campaigns
+
+__all__ = [
+    "DEFAULT_BATCH",
+    "METRICS",
+    "CellResult",
+    "execute",
+    "plan",
+    "pool_context",
+    "run_batch",
+    "run_cell",
+]
 
 METRICS = tuple(
     name for name in SUMMARY_FIELDS if name not in ("agent", "seeds", "trials", "diverged_seeds")
@@ -72,6 +102,48 @@ class CellResult:
     error: str | None = None
 
 
+def _metadata(cell: Cell) -> dict[str, Any]:
+    """The ``History.metadata`` of a cell's campaign."""
+    return {
+        "agent": f"{cell.agent} seed {cell.seed}",
+        "env_id": cell.env_id,
+        "env_kwargs": cell.env_kwargs,
+        "parameters": cell.params,
+        "seed": cell.seed,
+    }
+
+
+def _task_and_agents(cells: Sequence[Cell], env: Any) -> tuple[Task, list[Any]]:
+    """The task of ``env`` (one configuration of every cell's) and each cell's agent on it."""
+    if any(cell.agent.startswith("rl:") for cell in cells):
+        import ilc_gym.rl  # noqa: F401  (a learned schedule: its resolver registers on import)
+    task = task_from_env(env)
+    agents = [
+        catalogue.build_agent(cell.agent, cell.params)
+        if cell.resolved
+        else catalogue.make_agent(cell.agent, task, cell.params)
+        for cell in cells
+    ]
+    return task, agents
+
+
+def _result(
+    cell: Cell, task: Task, history: History, wall_seconds: float, keep_history: bool
+) -> CellResult:
+    """The :class:`CellResult` of a cell's finished campaign (metrics as ``summary.csv``'s)."""
+    hf = task.nyquist_hz / 4 if cell.hf_hz is None else float(cell.hf_hz)
+    summary = summarize(AgentRuns(cell.agent, cell.params, [cell.seed], [history]), hf)
+    metrics = {key: summary[key] for key in METRICS}
+    metrics["trials"] = summary["trials"]
+    return CellResult(metrics, wall_seconds, history if keep_history else None)
+
+
+def _failed(exc: Exception, wall_seconds: float) -> CellResult:
+    last = traceback.extract_tb(exc.__traceback__)[-1]
+    where = f" ({os.path.basename(last.filename)}:{last.lineno})" if last else ""
+    return CellResult({}, wall_seconds, error=f"{exc!r}{where}")
+
+
 def run_cell(cell: Cell, keep_history: bool = False) -> CellResult:
     """Run one cell from its description alone and return its :class:`CellResult`.
 
@@ -80,43 +152,136 @@ def run_cell(cell: Cell, keep_history: bool = False) -> CellResult:
     """
     start = time.perf_counter()
     try:
-        if cell.agent.startswith("rl:"):  # a learned schedule: its resolver registers on import
-            import ilc_gym.rl  # noqa: F401
         env = make_env(cell.env_id, cell.env_kwargs)
         try:
-            task = task_from_env(env)
-            if cell.resolved:
-                agent = catalogue.build_agent(cell.agent, cell.params)
-            else:
-                agent = catalogue.make_agent(cell.agent, task, cell.params)
+            task, (agent,) = _task_and_agents([cell], env)
             history = run_campaign(
-                env,
-                agent,
-                cell.trials,
-                seed=cell.seed,
-                metadata={
-                    "agent": f"{cell.agent} seed {cell.seed}",
-                    "env_id": cell.env_id,
-                    "env_kwargs": cell.env_kwargs,
-                    "parameters": cell.params,
-                    "seed": cell.seed,
-                },
+                env, agent, cell.trials, seed=cell.seed, metadata=_metadata(cell)
             )
         finally:
             env.close()
-        hf = task.nyquist_hz / 4 if cell.hf_hz is None else float(cell.hf_hz)
-        summary = summarize(AgentRuns(cell.agent, cell.params, [cell.seed], [history]), hf)
+        return _result(cell, task, history, time.perf_counter() - start, keep_history)
     except Exception as exc:
-        last = traceback.extract_tb(exc.__traceback__)[-1]
-        where = f" ({os.path.basename(last.filename)}:{last.lineno})" if last else ""
-        return CellResult({}, time.perf_counter() - start, error=f"{exc!r}{where}")
-    metrics = {key: summary[key] for key in METRICS}
-    metrics["trials"] = summary["trials"]
-    return CellResult(metrics, time.perf_counter() - start, history if keep_history else None)
+        return _failed(exc, time.perf_counter() - start)
 
 
-def _indexed(index: int, cell: Cell, keep_history: bool) -> tuple[int, CellResult]:
-    return index, run_cell(cell, keep_history)
+def run_batch(cells: Sequence[Cell], keep_history: bool = False) -> list[CellResult]:
+    """Run cells of one env configuration (env id, env arguments, trials) at once on the
+    env's native vector env, one campaign per sub-env (:func:`ilc_gym.trial.run_campaigns`),
+    and return their results in order: the numbers of :func:`run_cell` on each cell.
+
+    Each cell's ``wall_seconds`` is its share of the batch's wall time (the batch's time over
+    its cells). When the env has no bit-identical vector env for the configuration, or when
+    anything in the batch raises an ``Exception`` (an env argument or a value a law
+    rejects, a failing campaign), the cells run again one by one with :func:`run_cell`, so
+    only the failing cells come back with ``error`` set. ``KeyboardInterrupt`` propagates.
+    """
+    if len(cells) == 1:
+        return [run_cell(cells[0], keep_history)]
+    first = cells[0]
+    if _config_key(first) is None or len({_config_key(c) for c in cells}) != 1:
+        raise ValueError("a batch's cells must share the env id, env arguments and trials")
+    start = time.perf_counter()
+    try:
+        env = make_env(first.env_id, first.env_kwargs)  # the task, as run_cell states it
+        try:
+            task, agents = _task_and_agents(cells, env)
+        finally:
+            env.close()
+        vector = _batched_env(first.env_id, first.env_kwargs, len(cells))
+        if vector is None:
+            return [run_cell(cell, keep_history) for cell in cells]
+        try:
+            histories = run_campaigns(
+                vector,
+                agents,
+                first.trials,
+                [cell.seed for cell in cells],
+                metadata=[_metadata(cell) for cell in cells],
+            )
+        finally:
+            vector.close()
+        share = (time.perf_counter() - start) / len(cells)
+        return [
+            _result(cell, task, history, share, keep_history)
+            for cell, history in zip(cells, histories, strict=True)
+        ]
+    except Exception:
+        return [run_cell(cell, keep_history) for cell in cells]
+
+
+def _config_key(cell: Cell) -> tuple[str, str, int] | None:
+    """What cells must share to run as one batch (env id, env arguments as JSON, trials);
+    ``None`` for an argument without a faithful JSON text (such a cell runs alone)."""
+
+    def plain(value: Any) -> Any:
+        if isinstance(value, np.ndarray):
+            return value.tolist()
+        if isinstance(value, np.generic):
+            return value.item()
+        raise TypeError(type(value).__name__)
+
+    try:
+        text = json.dumps(cell.env_kwargs, sort_keys=True, default=plain)
+    except (TypeError, ValueError):
+        return None
+    return cell.env_id, text, cell.trials
+
+
+def _batchable(env_id: str, env_kwargs: dict[str, Any]) -> bool:
+    """Whether the env has a native vector env bit-identical to single envs for these
+    arguments (built once with one sub-env to ask it; a configuration that fails to build
+    is not batched, so its cells fail one by one with their own messages)."""
+    spec = gym.spec(env_id) if env_id in gym.registry else None
+    if spec is None or spec.vector_entry_point is None:
+        return False
+    try:
+        vector = _batched_env(env_id, env_kwargs, 1)
+    except Exception:
+        return False
+    if vector is None:
+        return False
+    vector.close()
+    return True
+
+
+def plan(cells: Sequence[Cell], batch: int = DEFAULT_BATCH, slots: int = 1) -> list[list[int]]:
+    """The tasks that run ``cells``: lists of positions into ``cells``, each one cell or one
+    batch (:func:`run_batch`) of cells that share an env configuration whose vector env is
+    bit-identical (``batch`` = 1: every cell alone).
+
+    A configuration's n cells are cut into ceil(n / ``batch``) batches, or more when that
+    leaves ``slots`` (the workers) idle: each configuration gets at least its share
+    ``slots`` · n / (batchable cells) of tasks. The batches of a configuration are as even as
+    they can be (33 cells at 16 → 11, 11, 11). Tasks come in the order of their first cell.
+    """
+    if isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 1:
+        raise ValueError(f"batch must be a positive integer, got {batch!r}")
+    groups: dict[tuple[str, str, int], list[int]] = {}
+    alone: list[list[int]] = []
+    verdicts: dict[tuple[str, str, int], bool] = {}
+    for i, cell in enumerate(cells):
+        key = _config_key(cell) if batch > 1 else None
+        if key is not None and key not in verdicts:
+            verdicts[key] = _batchable(cell.env_id, cell.env_kwargs)
+        if key is None or not verdicts[key]:
+            alone.append([i])
+        else:
+            groups.setdefault(key, []).append(i)
+    together = sum(len(members) for members in groups.values())
+    tasks = list(alone)
+    for members in groups.values():
+        count = max(math.ceil(len(members) / batch), math.ceil(slots * len(members) / together))
+        size = math.ceil(len(members) / min(count, len(members)))
+        tasks += [members[j : j + size] for j in range(0, len(members), size)]
+    return sorted(tasks, key=lambda task: task[0])
+
+
+def _indexed(
+    numbers: Sequence[int], cells: Sequence[Cell], keep_history: bool
+) -> list[tuple[int, CellResult]]:
+    """One task: a cell (:func:`run_cell`) or a batch (:func:`run_batch`), with its numbers."""
+    return list(zip(numbers, run_batch(cells, keep_history), strict=True))
 
 
 def _ignore_sigint() -> None:
@@ -139,11 +304,13 @@ def execute(
     keep_history: bool = False,
     indices: Sequence[int] | None = None,
     pool: bool = False,
+    batch: int = DEFAULT_BATCH,
 ) -> Iterator[tuple[int, CellResult]]:
     """Run ``cells`` and yield ``(index, result)`` as each finishes (see the module docstring
     for the executors). ``indices`` (default 0..len−1) are the numbers yielded back, so a
     caller running a subset keeps its own numbering. ``pool=True`` uses a process pool even
-    for one worker (to measure its overhead). Close the generator (``with
+    for one worker (to measure its overhead). ``batch``: at most this many cells of one env
+    configuration per task (:func:`plan`; 1: one cell per task). Close the generator (``with
     contextlib.closing(...)``) to stop early: queued cells are cancelled.
     """
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
@@ -151,15 +318,22 @@ def execute(
     numbers = list(range(len(cells))) if indices is None else list(indices)
     if len(numbers) != len(cells):
         raise ValueError(f"{len(numbers)} indices for {len(cells)} cells")
+    if isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 1:
+        raise ValueError(f"batch must be a positive integer, got {batch!r}")
     if not cells:
         return
     if use_ray:
-        yield from _ray(cells, numbers, workers, ray_address, keep_history)
-    elif workers == 1 and not pool:
-        for i, cell in zip(numbers, cells, strict=True):
-            yield i, run_cell(cell, keep_history)
+        yield from _ray(cells, numbers, workers, ray_address, keep_history, batch)
+        return
+    slots = 1 if workers == 1 and not pool else min(workers, len(cells))
+    tasks = [
+        ([numbers[i] for i in task], [cells[i] for i in task]) for task in plan(cells, batch, slots)
+    ]
+    if slots == 1 and not pool:
+        for task_numbers, task_cells in tasks:
+            yield from _indexed(task_numbers, task_cells, keep_history)
     else:
-        yield from _pool(cells, numbers, min(workers, len(cells)), keep_history)
+        yield from _pool(tasks, min(slots, len(tasks)), keep_history)
 
 
 @contextlib.contextmanager
@@ -175,21 +349,24 @@ def _single_threaded_children() -> Iterator[None]:
             os.environ.pop(name, None)
 
 
+_Task = tuple[list[int], list[Cell]]
+"""A task: the numbers of its cells and the cells (one, or a batch)."""
+
+
 def _pool(
-    cells: Sequence[Cell], numbers: list[int], workers: int, keep_history: bool
+    tasks: Sequence[_Task], workers: int, keep_history: bool
 ) -> Iterator[tuple[int, CellResult]]:
     pool = ProcessPoolExecutor(workers, mp_context=pool_context(), initializer=_ignore_sigint)
     finished = False
     try:
         with _single_threaded_children():  # the workers start on the first submissions
             pending = {
-                pool.submit(_indexed, i, cell, keep_history)
-                for i, cell in zip(numbers, cells, strict=True)
+                pool.submit(_indexed, numbers, cells, keep_history) for numbers, cells in tasks
             }
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
-                yield future.result()
+                yield from future.result()
         finished = True
     finally:
         if finished:
@@ -215,6 +392,7 @@ def _ray(
     workers: int,
     address: str | None,
     keep_history: bool,
+    batch: int,
 ) -> Iterator[tuple[int, CellResult]]:
     import ray
 
@@ -232,12 +410,14 @@ def _ray(
     task = ray.remote(num_cpus=1, max_retries=0)(_indexed)
     pending: list[Any] = []
     try:
+        slots = max(1, int(ray.cluster_resources().get("CPU", workers)))
         pending = [
-            task.remote(i, cell, keep_history) for i, cell in zip(numbers, cells, strict=True)
+            task.remote([numbers[i] for i in members], [cells[i] for i in members], keep_history)
+            for members in plan(cells, batch, slots)
         ]
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
-            yield ray.get(done[0])
+            yield from ray.get(done[0])
     finally:
         for ref in pending:
             ray.cancel(ref, force=True)

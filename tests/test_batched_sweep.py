@@ -4,17 +4,11 @@ tasks, a failing cell alone in its batch, Ctrl-C and resume with batches."""
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-from interruptible import popen_interruptible
-from test_sweep import CELLS, ROOT, numbers, rows, sweep, write_spec
+from test_sweep import CELLS, ctrl_c_sweep, numbers, rows, sweep, write_spec
 
 from ilc_gym import History, comparison
 from ilc_gym.sweep import executor, parse_spec
@@ -180,41 +174,9 @@ def test_an_interrupted_batched_sweep_resumes_to_the_unbatched_rows(tmp_path, mo
 
 
 def test_ctrl_c_stops_a_batched_pool_and_keeps_finished_batches(tmp_path):
-    spec = write_spec(tmp_path, trials=400)
-    out = tmp_path / "out"
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
-    command = [sys.executable, "-m", "ilc_gym.cli", "sweep", str(spec), "--out", str(out)]
-    proc = popen_interruptible(
-        [*command, "--workers", "2", "--batch", "2", "--no-progress"],
-        env=env,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            if (out / "results.csv").exists() and len(rows(out)) >= 1:
-                break
-            time.sleep(0.05)
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:  # never leave a sweep behind
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.communicate()
-    assert proc.returncode == 130, err
-    assert "Traceback" not in err
-    kept = len(rows(out))
+    kept, rerun = ctrl_c_sweep(tmp_path, "--workers", "2", "--batch", "2")
     assert 2 <= kept < CELLS and kept % 2 == 0  # whole batches of 2
-    again = subprocess.run(
-        [*command, "--workers", "1", "--batch", "1", "--no-progress"],
-        env=env,
-        capture_output=True,
-        text=True,
-    )
-    assert again.returncode == 0, again.stderr
-    assert f", {kept} already in" in again.stderr
-    assert len(rows(out)) == CELLS
+    assert f", {kept} already in" in rerun
 
 
 def test_compare_workers_run_batches_with_the_unbatched_results(tmp_path, monkeypatch):

@@ -207,16 +207,16 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch, ca
     assert len(rows(out)) == CELLS
 
 
-def test_ctrl_c_stops_the_pool_and_keeps_finished_rows(tmp_path):
+def ctrl_c_sweep(tmp_path: Path, *options: str) -> tuple[int, str]:
+    """Run a 400-trial sweep in a child with ``options``, Ctrl-C it after its first row
+    (exit 130, no traceback), then rerun it in one process to the end; return the rows the
+    interrupted run kept and the rerun's stderr."""
     spec = write_spec(tmp_path, trials=400)
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
     command = [sys.executable, "-m", "ilc_gym.cli", "sweep", str(spec), "--out", str(out)]
     proc = popen_interruptible(
-        [*command, "--workers", "2", "--batch", "1", "--no-progress"],
-        env=env,
-        stderr=subprocess.PIPE,
-        text=True,
+        [*command, *options, "--no-progress"], env=env, stderr=subprocess.PIPE, text=True
     )
     try:
         deadline = time.monotonic() + 60
@@ -233,14 +233,19 @@ def test_ctrl_c_stops_the_pool_and_keeps_finished_rows(tmp_path):
     assert proc.returncode == 130, err
     assert "Traceback" not in err
     kept = len(rows(out))
-    assert 1 <= kept < CELLS
     again = subprocess.run(
         [*command, "--workers", "1", "--no-progress"], env=env, capture_output=True, text=True
     )
     assert again.returncode == 0, again.stderr
-    assert f"{CELLS - kept} already in" not in again.stderr
-    assert f", {kept} already in" in again.stderr
     assert len(rows(out)) == CELLS
+    return kept, again.stderr
+
+
+def test_ctrl_c_stops_the_pool_and_keeps_finished_rows(tmp_path):
+    kept, rerun = ctrl_c_sweep(tmp_path, "--workers", "2", "--batch", "1")
+    assert 1 <= kept < CELLS
+    assert f"{CELLS - kept} already in" not in rerun
+    assert f", {kept} already in" in rerun
 
 
 # --- the same numbers from every executor ---------------------------------------------------

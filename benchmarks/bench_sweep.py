@@ -3,7 +3,7 @@ of 1 and 2 workers and on a 2-CPU local Ray instance, against the machine's own 
 ceiling measured in the same run.
 
 - The ceiling: two bare ``pybullet.stepSimulation`` loops in 2 processes against one
-  (``bench_scara.bare_rate``): the speed-up 2 processes can get on this machine right now.
+  (``_robot_speed.bare_rate``): the speed-up 2 processes can get on this machine right now.
 - The pool's speed-up: wall time with 1 pool worker / wall time with 2; Ray's: 1 pool worker /
   Ray on 2 CPUs (its start-up, ``ray.init``, is timed apart). Each is printed as a fraction of
   the ceiling (aims: ≥ 0.9 for the pool, ≥ 0.8 for Ray).
@@ -11,11 +11,17 @@ ceiling measured in the same run.
   measured inside the workers) / cells: what a cell costs beyond its campaign — process start,
   imports, pickling, scheduling. A cell much longer than that is worth distributing.
 
-Every cell is phase-lead on the shoulder with its own (gain, cutoff) and seed; the pool and Ray
-rows are checked equal to the in-process ones. The machine may be shared: the load average is
-printed. Run:
+- Batched against unbatched (``--batched``, or ``--batched-only`` for this alone): the same
+  cells in this process one by one (``batch=1``) and as batches of up to 16 on the native
+  vector env (one batched physics world, ``executor.run_batch``), then on a 2-worker pool
+  both ways; cells/s of each and the batched/unbatched ratio, in the same round.
+
+Every cell is phase-lead on the shoulder with its own (gain, cutoff) and seed; the pool, Ray
+and batched rows are checked equal to the in-process ones. The machine may be shared: the load
+average is printed. Run:
 
     .venv/bin/python benchmarks/bench_sweep.py [--trials 40] [--seconds 2] [--repeats 3]
+    .venv/bin/python benchmarks/bench_sweep.py --batched-only [--trials 40] [--repeats 3]
 
 Each round measures the ceiling and then every executor, so each ratio compares times taken
 minutes apart at most; the summary is the median over rounds.
@@ -28,7 +34,7 @@ import os
 import statistics
 import time
 
-from bench_scara import bare_rate
+from _robot_speed import bare_rate
 
 from ilc_gym.sweep import execute, parse_spec
 
@@ -68,6 +74,31 @@ def timed(label: str, todo, slots: int, **options) -> tuple[float, float, dict]:
     return wall, overhead, {i: r.metrics for i, r in results.items()}
 
 
+def batched_round(todo) -> dict[str, float]:
+    """Cells/s of the unbatched and the batched executor, in this process and on a 2-worker
+    pool, and their ratios (batched / unbatched)."""
+    out: dict[str, float] = {}
+    reference = None
+    for label, options, slots in (
+        ("process", {}, 1),
+        ("pool 2", {"workers": 2}, 2),
+    ):
+        rates = {}
+        for batch in (1, 16):
+            wall, _, rows = timed(f"{label}, batch {batch}", todo, slots, batch=batch, **options)
+            reference = rows if reference is None else reference
+            assert rows == reference, f"{label} batch {batch}: numbers differ"
+            rates[batch] = len(todo) / wall
+        print(
+            f"  {label}: {rates[1]:.1f} cells/s unbatched, {rates[16]:.1f} cells/s batched, "
+            f"ratio {rates[16] / rates[1]:.2f}x"
+        )
+        out[f"{label} unbatched cells/s"] = rates[1]
+        out[f"{label} batched cells/s"] = rates[16]
+        out[f"{label} ratio"] = rates[16] / rates[1]
+    return out
+
+
 def one_round(todo, seconds: float) -> dict[str, float]:
     """Every executor once, the ceiling measured just before; ratios and overheads."""
     import ray
@@ -101,16 +132,36 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=40, help="trials per cell (default 40)")
     parser.add_argument("--seconds", type=float, default=2.0, help="length of each bare loop")
     parser.add_argument("--repeats", type=int, default=3, help="rounds (default 3)")
+    parser.add_argument(
+        "--batched", action="store_true", help="also batched vs unbatched cells (cells/s)"
+    )
+    parser.add_argument(
+        "--batched-only", action="store_true", help="only batched vs unbatched cells"
+    )
     args = parser.parse_args()
     todo = cells(args.trials)
-    rounds = []
+    rounds, batched = [], []
     for k in range(args.repeats):
         print(
             f"round {k + 1}: load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs; "
             f"32 cells x {args.trials} trials"
         )
-        rounds.append(one_round(todo, args.seconds))
+        if not args.batched_only:
+            rounds.append(one_round(todo, args.seconds))
+        if args.batched or args.batched_only:
+            batched.append(batched_round(todo))
     print("every executor gave the in-process numbers in every round")
+    if batched:
+        median = {key: statistics.median(r[key] for r in batched) for key in batched[0]}
+        print(f"median over {args.repeats} rounds, batched (16 per task) vs unbatched:")
+        for label in ("process", "pool 2"):
+            print(
+                f"  {label:8s} {median[label + ' unbatched cells/s']:6.1f} -> "
+                f"{median[label + ' batched cells/s']:6.1f} cells/s, "
+                f"ratio {median[label + ' ratio']:.2f}x"
+            )
+    if not rounds:
+        return
     median = {key: statistics.median(r[key] for r in rounds) for key in rounds[0]}
     print(f"median over {args.repeats} rounds: ceiling {median['ceiling']:.3f}x")
     print(f"  pool 2 vs 1:     {median['pool']:.3f} of the ceiling (aim >= 0.9)")

@@ -232,8 +232,7 @@ def _batchable(env_id: str, env_kwargs: dict[str, Any]) -> bool:
     """Whether the env has a native vector env bit-identical to single envs for these
     arguments (built once with one sub-env to ask it; a configuration that fails to build
     is not batched, so its cells fail one by one with their own messages)."""
-    spec = gym.spec(env_id) if env_id in gym.registry else None
-    if spec is None or spec.vector_entry_point is None:
+    if env_id not in gym.registry:
         return False
     try:
         vector = _batched_env(env_id, env_kwargs, 1)

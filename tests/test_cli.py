@@ -160,13 +160,15 @@ def test_ctrl_c_in_a_batched_world_keeps_every_seed_so_far(
     tmp_path, capsys, interrupt_fifth_update
 ):
     """The three seeds run in one world and their updates interleave (seed 0, 1, 2, 0, 1, …):
-    the interrupt in the fifth update leaves every seed's partial campaign, each flagged."""
+    the interrupt in the fifth update (seed 1's second) leaves every seed's partial campaign,
+    each flagged, with the two trials that ran (every trial of a vector step is recorded
+    before any update)."""
     code, _, err = run_cli(
         [*SMALL, "--trials", "20", "--seeds", "3", "--out", str(tmp_path)], capsys
     )
     assert code == 130 and "interrupted" in err
     (agent,) = json.loads((tmp_path / "summary.json").read_text())["agents"]
-    assert [s["trials"] for s in agent["per_seed"]] == [2, 2, 1]
+    assert [s["trials"] for s in agent["per_seed"]] == [2, 2, 2]
     assert all(s["interrupted"] for s in agent["per_seed"])
 
 

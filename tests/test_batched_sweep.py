@@ -99,6 +99,8 @@ def test_the_plan_batches_one_configuration_and_feeds_every_worker():
         '\n[[agents]]\nname = "phase-lead"'
     )  # not bit-identical in a batched world: every cell alone
     assert executor.plan(friction, 16, 1) == [[0], [1], [2]]
+    many = _cells('env = "ILCScara-v0"\ntrials = 2\nseeds = 45\n[[agents]]\nname = "d-type"')
+    assert [len(t) for t in executor.plan(many, 64, 1)] == [23, 22]  # at most 30 per world
     with pytest.raises(ValueError, match="batch must be a positive integer"):
         executor.plan(linear, 0)
 

@@ -80,9 +80,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         type=int,
         default=comparison.DEFAULT_BATCH,
         help=(
-            "this many campaigns run at once on the env's native vector env (ILCScara-v0: "
-            "robots in one physics world; ILCLinear-v0), with the same numbers; with "
-            "--workers N each worker runs such batches "
+            "this many campaigns run at once on the env's native vector env (ILCScara-v0, "
+            "ILCArm6-v0: robots in one physics world, at most 30 / 20; ILCLinear-v0), with "
+            "the same numbers; with --workers N each worker runs such batches "
             f"(default {comparison.DEFAULT_BATCH}; 1: one campaign at a time)"
         ),
     )

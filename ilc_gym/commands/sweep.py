@@ -64,7 +64,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=DEFAULT_BATCH,
         metavar="N",
         help=f"run up to N cells of one env configuration as one task on the env's native "
-        f"vector env (ILCScara-v0, ILCLinear-v0; same numbers; default {DEFAULT_BATCH}; "
+        f"vector env (ILCScara-v0, ILCArm6-v0, ILCLinear-v0; same numbers; default "
+        f"{DEFAULT_BATCH}; "
         "1 = one cell per task)",
     )
     parser.add_argument(

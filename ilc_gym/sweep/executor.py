@@ -56,6 +56,7 @@ from ilc_gym.comparison import (
     DEFAULT_BATCH,
     SUMMARY_FIELDS,
     AgentRuns,
+    _batch_limit,
     _batched_env,
     make_env,
     summarize,
@@ -249,7 +250,8 @@ def plan(cells: Sequence[Cell], batch: int = DEFAULT_BATCH, slots: int = 1) -> l
     batch (:func:`run_batch`) of cells that share an env configuration whose vector env is
     bit-identical (``batch`` = 1: every cell alone).
 
-    A configuration's n cells are cut into ceil(n / ``batch``) batches, or more when that
+    A configuration's n cells are cut into ceil(n / b) batches, b the smaller of ``batch``
+    and the vector env's ``max_num_envs`` (30 SCARAs, 20 arms per world), or more when that
     leaves ``slots`` (the workers) idle: each configuration gets at least its share
     ``slots`` · n / (batchable cells) of tasks. The batches of a configuration are as even as
     they can be (33 cells at 16 → 11, 11, 11). Tasks come in the order of their first cell.
@@ -269,8 +271,10 @@ def plan(cells: Sequence[Cell], batch: int = DEFAULT_BATCH, slots: int = 1) -> l
             groups.setdefault(key, []).append(i)
     together = sum(len(members) for members in groups.values())
     tasks = list(alone)
-    for members in groups.values():
-        count = max(math.ceil(len(members) / batch), math.ceil(slots * len(members) / together))
+    for (env_id, _, _), members in groups.items():
+        limit = _batch_limit(env_id)
+        most = batch if limit is None else min(batch, limit)
+        count = max(math.ceil(len(members) / most), math.ceil(slots * len(members) / together))
         size = math.ceil(len(members) / min(count, len(members)))
         tasks += [members[j : j + size] for j in range(0, len(members), size)]
     return sorted(tasks, key=lambda task: task[0])

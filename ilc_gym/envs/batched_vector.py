@@ -98,8 +98,8 @@ class BatchedRobotVectorEnv(TrialVectorEnv):
             must be ``None``.
 
     Spaces, ``envs``, ``reset`` and ``step``: :class:`~ilc_gym.envs.trial_vector.TrialVectorEnv`.
-    ``world`` is the batched world; ``bit_identical`` is false with Coulomb friction
-    (:func:`~ilc_gym.envs.batched_world.exact_batch`).
+    ``world`` is the batched world; ``bit_identical`` is false when a sub-env has Coulomb
+    friction (:func:`~ilc_gym.envs.batched_world.exact_batch`).
     """
 
     WORLD: ClassVar[type[BatchedWorld]]
@@ -133,9 +133,6 @@ class BatchedRobotVectorEnv(TrialVectorEnv):
         except Exception:
             self.world.close()
             raise
-        self.bit_identical = exact_batch(kwargs) and all(
-            exact_batch(dict(extra)) for extra in (per_env_kwargs or ())
-        )
 
     def _before_reset(self) -> None:
         if self.world.needs_reload or any(env._needs_reload for env in self.envs):
@@ -145,9 +142,20 @@ class BatchedRobotVectorEnv(TrialVectorEnv):
                 env._needs_reload = False
                 env._ready = False
 
-    def _run_batch(self, applied: list[np.ndarray]) -> None:
+    def _exact(self, options: dict[str, Any]) -> bool:
+        return exact_batch(options)
+
+    def _run_batch(self, applied: list[np.ndarray | None]) -> None:
+        client, body = self.world.sim.client, self.world.body
         targets, feedforward = [], []
-        for env, command in zip(self.envs, applied, strict=True):
+        idle: dict[int, list[tuple[float, float]]] = {}
+        for k, (env, command) in enumerate(zip(self.envs, applied, strict=True)):
+            if command is None:  # no trial: the PD holds the copy, its state is put back after
+                idle[k] = [s[:2] for s in client.getJointStates(body, env.robot.indices)]
+                hold = np.array([q for q, _ in idle[k]])
+                targets.append(np.tile(hold, (env.reference.shape[0], 1)))
+                feedforward.append(np.zeros_like(targets[-1]))
+                continue
             target, ff = env._trial_inputs(command)
             targets.append(target)
             feedforward.append(np.zeros_like(target) if ff is None else ff)
@@ -157,6 +165,9 @@ class BatchedRobotVectorEnv(TrialVectorEnv):
             self.envs[0]._substeps,
             robots=[env.robot for env in self.envs],
         )
+        for k, state in idle.items():
+            for j, (q, v) in zip(self.envs[k].robot.indices, state, strict=True):
+                client.resetJointState(body, j, q, v)
 
     def close_extras(self, **kwargs: Any) -> None:
         super().close_extras(**kwargs)

@@ -78,6 +78,28 @@ def test_a_batched_sweep_writes_the_unbatched_files(tmp_path):
     assert json.loads((tmp_path / "scara-pool" / "sweep.json").read_text())["batch"] == 3
 
 
+ARM_SPEC = """
+env = "ILCArm6-v0"
+trials = 2
+seeds = 2
+
+[[agents]]
+name = "phase-lead"
+[agents.grid]
+gain = [0.5, 1.0]
+"""
+
+
+def test_a_batched_arm_sweep_writes_the_unbatched_files(tmp_path):
+    spec = tmp_path / "arm.toml"
+    spec.write_text(ARM_SPEC)
+    assert executor.plan(_cells(ARM_SPEC)) == [[0, 1, 2, 3]]  # one world of 4 arms
+    for name, options in {"arm-1": ["--batch", "1"], "arm-16": []}.items():
+        out = str(tmp_path / name)
+        assert sweep(str(spec), "--out", out, "--save-histories", "--workers", "1", *options) == 0
+    assert_same_sweep(tmp_path / "arm-1", tmp_path / "arm-16")
+
+
 def _cells(text: str) -> list:
     return parse_spec(tomllib.loads(text)).cells()
 

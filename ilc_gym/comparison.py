@@ -65,9 +65,11 @@ __all__ = [
     "AgentRuns",
     "Comparison",
     "compare",
+    "exact_vector_env",
     "history_name",
     "make_env",
     "summarize",
+    "vector_env_limit",
 ]
 
 DEFAULT_BATCH = 16
@@ -509,7 +511,7 @@ def _campaign_metadata(result: Comparison, name: str, seed: int) -> dict[str, An
     }
 
 
-def _batched_env(env_id: str, env_kwargs: Mapping[str, Any], count: int) -> Any | None:
+def exact_vector_env(env_id: str, env_kwargs: Mapping[str, Any], count: int) -> Any | None:
     """The env's native vector env of ``count`` sub-envs if it has one whose sub-envs are
     bit-identical to single envs (its ``bit_identical``), else ``None``."""
     spec = gym.spec(env_id)
@@ -524,7 +526,7 @@ def _batched_env(env_id: str, env_kwargs: Mapping[str, Any], count: int) -> Any 
     return envs
 
 
-def _batch_limit(env_id: str) -> int | None:
+def vector_env_limit(env_id: str) -> int | None:
     """The most sub-envs the env's native vector env takes (its ``max_num_envs``; ``None``:
     no limit, or no native vector env)."""
     entry_point = gym.spec(env_id).vector_entry_point
@@ -537,12 +539,12 @@ def _run_batched(result: Comparison, batch: int, progress: bool, out: Path | Non
     """Run ``result``'s campaigns (agents × seeds, in run order) at most ``batch`` (and the
     vector env's ``max_num_envs``) at a time on the env's native vector env; ``False``
     (nothing run) when it has none that is bit-identical."""
-    limit = _batch_limit(result.env_id)
+    limit = vector_env_limit(result.env_id)
     batch = batch if limit is None else min(batch, limit)
     cells = [(name, seed) for name in result.runs for seed in result.seeds]
     chunks = -(-len(cells) // batch)
     size = -(-len(cells) // chunks)  # chunks as even as they can be: 33 at 16 → 11, 11, 11
-    envs = _batched_env(result.env_id, result.env_kwargs, size)
+    envs = exact_vector_env(result.env_id, result.env_kwargs, size)
     if envs is None:
         return False
     bar = None
@@ -555,7 +557,7 @@ def _run_batched(result: Comparison, batch: int, progress: bool, out: Path | Non
             chunk = cells[first : first + size]
             if len(chunk) < envs.num_envs:  # the last, smaller chunk
                 envs.close()
-                envs = _batched_env(result.env_id, result.env_kwargs, len(chunk))
+                envs = exact_vector_env(result.env_id, result.env_kwargs, len(chunk))
             histories = run_campaigns(
                 envs,
                 [catalogue.build_agent(name, result.runs[name].parameters) for name, _ in chunk],

@@ -274,13 +274,13 @@ def test_run_campaigns_equals_run_campaign_per_seed():
     ],
 )
 def test_batched_compare_equals_the_unbatched_one(tmp_path, monkeypatch, env_id, agents):
-    made, make = [], comparison._batched_env
+    made, make = [], comparison.exact_vector_env
 
     def batched_env(*args):
         made.append(make(*args))
         return made[-1]
 
-    monkeypatch.setattr(comparison, "_batched_env", batched_env)
+    monkeypatch.setattr(comparison, "exact_vector_env", batched_env)
     runs = {}
     for batch in (1, 3):
         runs[batch] = comparison.compare(

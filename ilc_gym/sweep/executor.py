@@ -56,10 +56,10 @@ from ilc_gym.comparison import (
     DEFAULT_BATCH,
     SUMMARY_FIELDS,
     AgentRuns,
-    _batch_limit,
-    _batched_env,
+    exact_vector_env,
     make_env,
     summarize,
+    vector_env_limit,
 )
 from ilc_gym.sweep.spec import Cell
 from ilc_gym.trial import History, run_campaign, run_campaigns
@@ -189,7 +189,7 @@ def run_batch(cells: Sequence[Cell], keep_history: bool = False) -> list[CellRes
             task, agents = _task_and_agents(cells, env)
         finally:
             env.close()
-        vector = _batched_env(first.env_id, first.env_kwargs, len(cells))
+        vector = exact_vector_env(first.env_id, first.env_kwargs, len(cells))
         if vector is None:
             return [run_cell(cell, keep_history) for cell in cells]
         try:
@@ -236,7 +236,7 @@ def _batchable(env_id: str, env_kwargs: dict[str, Any]) -> bool:
     if env_id not in gym.registry:
         return False
     try:
-        vector = _batched_env(env_id, env_kwargs, 1)
+        vector = exact_vector_env(env_id, env_kwargs, 1)
     except Exception:
         return False
     if vector is None:
@@ -272,7 +272,7 @@ def plan(cells: Sequence[Cell], batch: int = DEFAULT_BATCH, slots: int = 1) -> l
     together = sum(len(members) for members in groups.values())
     tasks = list(alone)
     for (env_id, _, _), members in groups.items():
-        limit = _batch_limit(env_id)
+        limit = vector_env_limit(env_id)
         most = batch if limit is None else min(batch, limit)
         count = max(math.ceil(len(members) / most), math.ceil(slots * len(members) / together))
         size = math.ceil(len(members) / min(count, len(members)))

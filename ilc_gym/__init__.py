@@ -9,9 +9,9 @@ Importing the package registers the environments with Gymnasium:
   trials, :func:`run_campaigns` does).
 - ``ILCArm6-v0``: a PyBullet 6-DOF arm (CRS465-like, paper 002) whose joint loops match eq. 21;
   its native vector env puts N ≤ 20 arms in one world (:mod:`ilc_gym.envs.arm6.batched`).
-- ``ILCLinearSchedule-v0``, ``ILCScaraSchedule-v0``: one step = one trial of ``ILCLinear-v0`` /
-  ``ILCScara-v0`` with the action setting a learning law's gain and cutoff, one episode = a
-  campaign (the RL baseline, :mod:`ilc_gym.rl`).
+- ``ILCLinearSchedule-v0``, ``ILCScaraSchedule-v0``, ``ILCArm6Schedule-v0``: one step = one
+  trial of ``ILCLinear-v0`` / ``ILCScara-v0`` / ``ILCArm6-v0`` with the action setting a
+  learning law's gain and cutoff, one episode = a campaign (the RL baseline, :mod:`ilc_gym.rl`).
 """
 
 from gymnasium.envs.registration import register, registry
@@ -28,6 +28,7 @@ _ENVS = {
     "ILCArm6-v0": "ilc_gym.envs.arm6.env:ILCArm6Env",
     "ILCLinearSchedule-v0": "ilc_gym.rl.schedule_env:ILCLinearScheduleEnv",
     "ILCScaraSchedule-v0": "ilc_gym.rl.schedule_env:ILCScaraScheduleEnv",
+    "ILCArm6Schedule-v0": "ilc_gym.rl.schedule_env:ILCArm6ScheduleEnv",
 }
 
 _VECTOR_ENTRY_POINTS = {

@@ -11,7 +11,12 @@ agent names with the catalogue (:mod:`ilc_gym.rl.policy_agent`).
 from ilc_gym.metrics import campaign_levels, campaign_score
 from ilc_gym.rl.features import band_energy_shares, error_features
 from ilc_gym.rl.policy_agent import PolicyAgent, load_policy
-from ilc_gym.rl.schedule_env import ILCLinearScheduleEnv, ILCScaraScheduleEnv, ScheduleEnv
+from ilc_gym.rl.schedule_env import (
+    ILCArm6ScheduleEnv,
+    ILCLinearScheduleEnv,
+    ILCScaraScheduleEnv,
+    ScheduleEnv,
+)
 from ilc_gym.rl.schedule_map import SCHEDULED_LAWS, ScheduledLaw
 from ilc_gym.rl.variations import (
     LinearTT3000Family,
@@ -24,6 +29,7 @@ from ilc_gym.rl.variations import (
 
 __all__ = [
     "SCHEDULED_LAWS",
+    "ILCArm6ScheduleEnv",
     "ILCLinearScheduleEnv",
     "ILCScaraScheduleEnv",
     "LinearTT3000Family",

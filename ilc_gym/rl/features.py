@@ -6,6 +6,15 @@ For a trial j with error e_j (p, n) the features are, per joint i:
   is, in decades;
 - ``log10(rms_j,i / rms_{j−1},i)``: the last trial's improvement (negative = better), 0 for
   the first trial;
+- ``c_j,i = Σ_t e_j,i(t)·e_{j−1},i(t) / sqrt(Σ_t e_j,i(t)² · Σ_t e_{j−1},i(t)²)``: the
+  correlation of the last two trials' errors (0 for the first trial, or when either is 0),
+  what tells the policy whether the error still repeats. While a repeating error dominates
+  and the law contracts it smoothly, consecutive errors have the same shape (c near 1). At the
+  floor of a trial-varying disturbance d (white over trials, variance σ²) they do not: for the
+  scalar loop e_{j+1} = (1 − γ)·e_j + d_j − d_{j+1} the stationary variance is
+  V = 2σ²/(2 − γ) and the correlation −γ/2, so c ≤ 0 says that the gain now only feeds
+  disturbances back (and the floor falls from 2σ² at γ = 1 towards σ² as γ → 0, what a
+  decreasing gain exploits);
 - ``log10(E_b,i / Σ_b E_b,i)``, b = 1..2^M: the share of the error energy in each of the 2^M
   frequency-ordered wavelet-packet bands at level M (PyWavelets ``WaveletPacket``,
   ``order="freq"``; E_b = Σ c² over the band's coefficients). Band b spans nominally
@@ -24,7 +33,14 @@ import pywt
 from ilc_gym.dsp import max_packet_level
 from ilc_gym.validation import positive_int
 
-__all__ = ["FLOOR", "OBS_BOUND", "band_energy_shares", "check_level", "error_features"]
+__all__ = [
+    "FLOOR",
+    "OBS_BOUND",
+    "band_energy_shares",
+    "check_level",
+    "error_correlation",
+    "error_features",
+]
 
 FLOOR = 1e-9
 """Relative floor of the RMS values and band shares before the logarithm."""
@@ -75,6 +91,23 @@ def band_energy_shares(error: np.ndarray, level: int, wavelet: str = "db4") -> n
     return np.where(total > 0, energy / np.where(total > 0, total, 1.0), 1.0 / bands)
 
 
+def error_correlation(error: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
+    """Per-joint correlation c (n,) of two trials' errors (module docstring), in [−1, 1].
+
+    Args:
+        error: (p, n) this trial's error.
+        previous: (p, n) the previous trial's error, or None (the first trial: zeros).
+    """
+    error = np.asarray(error, dtype=float)
+    if previous is None:
+        return np.zeros(error.shape[1])
+    previous = np.asarray(previous, dtype=float)
+    cross = np.sum(error * previous, axis=0)
+    norm = np.sqrt(np.sum(error * error, axis=0) * np.sum(previous * previous, axis=0))
+    safe = np.where(norm > 0, norm, 1.0)
+    return np.where(norm > 0, np.clip(cross / safe, -1.0, 1.0), 0.0)
+
+
 def _log_ratio(num: np.ndarray, den: np.ndarray, tiny: float) -> np.ndarray:
     return np.log10((num + tiny) / (den + tiny))
 
@@ -85,6 +118,7 @@ def error_features(
     rms_previous: np.ndarray,
     level: int,
     wavelet: str = "db4",
+    previous_error: np.ndarray | None = None,
 ) -> np.ndarray:
     """The per-joint features of one trial (see the module docstring), float64.
 
@@ -93,10 +127,12 @@ def error_features(
         rms_first: (n,) per-joint RMS of the campaign's first trial.
         rms_previous: (n,) per-joint RMS of the previous trial (the first trial's own for it).
         level, wavelet: the packet decomposition.
+        previous_error: (p, n) the previous trial's error (None for the first trial).
 
     Returns:
-        (n·(2 + 2^M),): [log RMS ratio to the first trial (n), log RMS ratio to the previous
-        trial (n), log band shares (2^M·n, band-major)], clipped to ±OBS_BOUND.
+        (n·(3 + 2^M),): [log RMS ratio to the first trial (n), log RMS ratio to the previous
+        trial (n), correlation with the previous trial's error (n), log band shares (2^M·n,
+        band-major)], clipped to ±OBS_BOUND.
     """
     error = np.asarray(error, dtype=float)
     rms = np.sqrt(np.mean(error * error, axis=0))
@@ -108,6 +144,7 @@ def error_features(
         [
             _log_ratio(rms, rms_first, tiny),
             _log_ratio(rms, np.asarray(rms_previous, dtype=float), tiny),
+            error_correlation(error, previous_error),
             np.log10(np.maximum(shares, FLOOR)).ravel(),
         ]
     )

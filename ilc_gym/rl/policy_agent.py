@@ -133,6 +133,7 @@ class PolicyAgent(ILCAgent):
     def _initial_state(self, reference: np.ndarray) -> np.ndarray:
         self._rms_first: np.ndarray | None = None
         self._rms_previous: np.ndarray | None = None
+        self._previous_error: np.ndarray | None = None
         self._previous_action = np.zeros(self.schedule_env.action_space.shape)
         self.gains, self.cutoffs_hz = [], []
         return self.law.reset(reference, self._dt)
@@ -148,7 +149,12 @@ class PolicyAgent(ILCAgent):
         if self._rms_first is None:
             self._rms_first = self._rms_previous = rms
         features = error_features(
-            error, self._rms_first, self._rms_previous, env.level, env.wavelet
+            error,
+            self._rms_first,
+            self._rms_previous,
+            env.level,
+            env.wavelet,
+            previous_error=self._previous_error,
         )
         fraction = [min(self.trials / (env.trials - 1), 1.0)]
         obs = np.concatenate([features, fraction, self._previous_action])
@@ -158,6 +164,7 @@ class PolicyAgent(ILCAgent):
         command = self.law.update(error, gain=gain, cutoff_hz=cutoff)
         self._previous_action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         self._rms_previous = rms
+        self._previous_error = np.array(error, dtype=float)
         self.gains.append(gain)
         self.cutoffs_hz.append(cutoff)
         return command

@@ -1,4 +1,5 @@
-"""``ILCLinearSchedule-v0`` / ``ILCScaraSchedule-v0``: learning a gain/cutoff schedule over trials.
+"""``ILCLinearSchedule-v0`` / ``ILCScaraSchedule-v0`` / ``ILCArm6Schedule-v0``: learning a
+gain/cutoff schedule over trials.
 
 One step of the schedule env is one trial of a trial-contract base env with a parametric ILC law
 inside; one episode is a whole campaign. The campaign score, which the rewards add up to, is
@@ -39,6 +40,7 @@ __all__ = [
     "DEFAULT_CUTOFF_OCTAVES",
     "DEFAULT_GAIN_OCTAVES",
     "SCHEDULED_LAWS",
+    "ILCArm6ScheduleEnv",
     "ILCLinearScheduleEnv",
     "ILCScaraScheduleEnv",
     "ScheduleEnv",
@@ -83,7 +85,9 @@ class ScheduleEnv(gym.Env):
 
     ``"residual"`` (default): the action scales the catalogue's law around its defaults,
 
-    - gain γ = γ₀·2^(a_g·k_g) (``gain_octaves`` k_g, default 1: γ₀/2 … 2γ₀; never negative),
+    - gain γ = γ₀·2^(a_g·k_g) (``gain_octaves`` k_g, a number or (down, up), default (3, 1):
+      γ₀/8 … 2γ₀; never negative; far down, where a gain that falls with the trials beats
+      any fixed one under trial-varying disturbances),
     - cutoff f = min(f₀·2^(a_f·k_f), f_N) (``cutoff_octaves`` k_f, default 2: f₀/4 … 4f₀,
       capped at the Nyquist frequency f_N = 1/(2 dt), where the kernel is the unit impulse),
 
@@ -108,11 +112,12 @@ class ScheduleEnv(gym.Env):
 
     ## Observation Space
 
-    ``Box(-10, 10, shape=(n·(2 + 2^M) + 1 + action_dim,), float32)``: the features of the last
+    ``Box(-10, 10, shape=(n·(3 + 2^M) + 1 + action_dim,), float32)``: the features of the last
     trial's error (:func:`ilc_gym.rl.features.error_features`: per joint, log10 RMS relative
-    to the first trial, log10 RMS relative to the previous trial, log10 share of the error
-    energy in each of the 2^M wavelet-packet bands), then the trial fraction j/(trials − 1),
-    then the previous action (zeros after ``reset``).
+    to the first trial, log10 RMS relative to the previous trial, the correlation of the last
+    two trials' errors — near 1 while the error repeats, ≤ 0 at the floor of a trial-varying
+    disturbance —, log10 share of the error energy in each of the 2^M wavelet-packet bands),
+    then the trial fraction j/(trials − 1), then the previous action (zeros after ``reset``).
 
     ## Rewards
 
@@ -180,7 +185,7 @@ class ScheduleEnv(gym.Env):
         trials: int = 50,
         per_joint: bool = False,
         action: str = "residual",
-        gain_octaves: float = DEFAULT_GAIN_OCTAVES,
+        gain_octaves: float | tuple[float, float] = DEFAULT_GAIN_OCTAVES,
         cutoff_octaves: float = DEFAULT_CUTOFF_OCTAVES,
         gain_range: tuple[float, float] | None = None,
         cutoff_range_hz: tuple[float, float] | None = None,
@@ -213,7 +218,7 @@ class ScheduleEnv(gym.Env):
         )
         self._params = self.n if self.per_joint else 1
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2 * self._params,), dtype=np.float32)
-        dim = self.n * (2 + 2**self.level) + 1 + 2 * self._params
+        dim = self.n * (3 + 2**self.level) + 1 + 2 * self._params
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(dim,), dtype=np.float32)
         self._ready = False
 
@@ -256,7 +261,9 @@ class ScheduleEnv(gym.Env):
             )
 
     # the action map's parameters, read from it (AttributeError on the other map)
-    gain_octaves = _map_parameter(ResidualMap, "gain_octaves", "k_g of the residual map.")
+    gain_octaves = _map_parameter(
+        ResidualMap, "gain_octaves", "(down, up) octaves k_g of the residual map."
+    )
     cutoff_octaves = _map_parameter(ResidualMap, "cutoff_octaves", "k_f of the residual map.")
     nominal_gain = _map_parameter(ResidualMap, "nominal_gain", "γ₀ (n,) of the residual map.")
     nominal_cutoff_hz = _map_parameter(
@@ -398,6 +405,7 @@ class ScheduleEnv(gym.Env):
         (p, n) and base-env step ``info`` (``rms``, ``rms_per_joint`` (n,))."""
         variation, base_seed = self._episode
         self._error = np.asarray(error, dtype=float)
+        self._previous_error: np.ndarray | None = None
         self._rms0 = float(info["rms"])
         if not np.isfinite(self._rms0) or self._rms0 <= 0:
             raise ValueError(f"the first trial's RMS must be positive, got {self._rms0}")
@@ -432,6 +440,7 @@ class ScheduleEnv(gym.Env):
         """The last phase of ``step``: its results from trial j's ``error`` (p, n) and base-env
         step ``info`` (``rms``, ``rms_per_joint`` (n,), ``diverged``)."""
         gain, cutoff, action = self._pending
+        self._previous_error = self._error
         self._error = np.asarray(error, dtype=float)
         self._j += 1
         rms = float(info["rms"])
@@ -461,7 +470,12 @@ class ScheduleEnv(gym.Env):
 
     def _observation(self, rms_per_joint: np.ndarray) -> np.ndarray:
         features = error_features(
-            self._error, self._rms0_joint, self._rms_prev, self.level, self.wavelet
+            self._error,
+            self._rms0_joint,
+            self._rms_prev,
+            self.level,
+            self.wavelet,
+            previous_error=self._previous_error,
         )
         fraction = [self._j / (self.trials - 1)]
         obs = np.concatenate([features, fraction, self._prev_action])
@@ -489,3 +503,20 @@ class ILCScaraScheduleEnv(ScheduleEnv):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("ILCScara-v0", **kwargs)
+
+
+class ILCArm6ScheduleEnv(ScheduleEnv):
+    """:class:`ScheduleEnv` on ``ILCArm6-v0``, paper 002's arm, with paper 002's family.
+
+    Defaults: ``law="unit-gain-d-type"`` (eq. 14 with the catalogue's Sec. 5 gains Γ = 0.5 on
+    J1–J3 and 0.2 on J4–J6, Table 1's cutoffs 36, 27, 100, 15, 27, 34 Hz; any of the D-type
+    family by ``law=``) and ``per_joint=True``: the action is a gain and a cutoff per joint,
+    ``Box(-1, 1, (12,))``; the observation has 6·(3 + 2^M) + 1 + 12 entries (67 at M = 3).
+    Variations: :class:`ilc_gym.rl.arm_family.Arm6Family` (per-joint drive gains, payload,
+    noise, trial-varying torque disturbances). One step runs a 1 s trial of all six joints at
+    1 kHz."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault("law", "unit-gain-d-type")
+        kwargs.setdefault("per_joint", True)
+        super().__init__("ILCArm6-v0", **kwargs)

@@ -5,7 +5,8 @@ its per-trial overrides; an action a ∈ [−1, 1] per parameter sets the trial'
 through one of the :data:`ACTION_MAPS`:
 
 - :class:`ResidualMap` (``"residual"``): γ = γ₀·2^(a_g·k_g), f = min(f₀·2^(a_f·k_f), f_N),
-  around the catalogue's defaults γ₀, f₀ (so a = 0 *is* the catalogue's law);
+  around the catalogue's defaults γ₀, f₀ (so a = 0 *is* the catalogue's law), with k_g the
+  downward range for a_g < 0 and the upward one for a_g > 0;
 - :class:`AbsoluteMap` (``"absolute"``): with s = (a + 1)/2, γ = γ_min + s·(γ_max − γ_min)
   and f = f_min·(f_max/f_min)^s.
 
@@ -51,8 +52,12 @@ __all__ = [
 
 ACTION_MAPS = ("residual", "absolute")
 """The ``action`` argument: scale the catalogue's law (default) or set absolute values."""
-DEFAULT_GAIN_OCTAVES = 1.0
-"""k_g of the residual map: the gain spans γ₀/2 … 2γ₀ (γ = γ₀·2^(a·k_g))."""
+DEFAULT_GAIN_OCTAVES = (3.0, 1.0)
+"""(down, up) octaves k_g of the residual map: the gain spans γ₀/8 … 2γ₀ (γ = γ₀·2^(a·k_g),
+k_g = 3 for a < 0, 1 for a > 0). Down far, because under trial-varying disturbances a
+gain that falls with the trials is what beats a fixed one (to γ₀/8 by the end of a campaign,
+cf. γ₀/(1 + k/k₀)); up little, because twice the papers' gains is already near their
+stability edge."""
 DEFAULT_CUTOFF_OCTAVES = 2.0
 """k_f of the residual map: the cutoff spans f₀/4 … 4f₀, capped at the Nyquist frequency
 (f = min(f₀·2^(a·k_f), f_N)); at paper 000's f₀ = 15 Hz: 3.75 … 50 Hz."""
@@ -92,19 +97,21 @@ Oustaloup laws)."""
 class ResidualMap:
     """γ = γ₀·2^(a_g·k_g), f = min(f₀·2^(a_f·k_f), f_N): the catalogue's law scaled.
 
-    ``nominal_gain`` γ₀ and ``nominal_cutoff_hz`` f₀ (n,), ``gain_octaves`` k_g,
-    ``cutoff_octaves`` k_f, ``nyquist`` f_N = 1/(2·dt) (Hz).
+    ``nominal_gain`` γ₀ and ``nominal_cutoff_hz`` f₀ (n,), ``gain_octaves`` k_g as (down,
+    up): the octaves of a_g = −1 and of a_g = +1, ``cutoff_octaves`` k_f, ``nyquist``
+    f_N = 1/(2·dt) (Hz).
     """
 
     nominal_gain: np.ndarray
     nominal_cutoff_hz: np.ndarray
-    gain_octaves: float
+    gain_octaves: tuple[float, float]
     cutoff_octaves: float
     nyquist: float
 
     def schedule(self, a_gain: np.ndarray, a_cut: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(gain (n,), cutoff_hz (n,)) of the actions a_g, a_f ∈ [−1, 1] (n,)."""
-        gain = self.nominal_gain * 2.0 ** (a_gain * self.gain_octaves)
+        down, up = self.gain_octaves
+        gain = self.nominal_gain * 2.0 ** (a_gain * np.where(a_gain < 0, down, up))
         cutoff = self.nominal_cutoff_hz * 2.0 ** (a_cut * self.cutoff_octaves)
         return gain, np.minimum(cutoff, self.nyquist)
 
@@ -112,7 +119,8 @@ class ResidualMap:
         """(a_g, a_f) that set ``gain`` and ``cutoff_hz`` relative to joint 0's defaults."""
         if not (gain > 0 and cutoff_hz > 0):
             raise ValueError(f"the residual map needs gain, cutoff_hz > 0, got {gain, cutoff_hz}")
-        a_gain = np.log2(gain / self.nominal_gain[0]) / self.gain_octaves
+        octaves = np.log2(gain / self.nominal_gain[0])
+        a_gain = octaves / self.gain_octaves[0 if octaves < 0 else 1]
         a_cut = np.log2(cutoff_hz / self.nominal_cutoff_hz[0]) / self.cutoff_octaves
         return a_gain, a_cut
 
@@ -185,6 +193,21 @@ def _range(value: Any, name: str, *, minimum: float, strict: bool = False) -> tu
     return low, high
 
 
+def octave_pair(value: Any, name: str) -> tuple[float, float]:
+    """The residual gain range as (down, up) octaves: a positive number (the same both ways)
+    or a pair of them."""
+    if np.ndim(value) == 0:
+        octaves = positive_number(value, name)
+        return (octaves, octaves)
+    try:
+        down, up = value
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{name} must be a positive number or a pair (down, up) of them, got {value!r}"
+        ) from None
+    return (positive_number(down, f"{name} (down)"), positive_number(up, f"{name} (up)"))
+
+
 def _per_joint_default(value: Any, name: str, law: str, n: int) -> np.ndarray:
     """A catalogue default (a number or one per joint) as an (n,) float array."""
     arr = np.asarray(value, dtype=float)
@@ -213,7 +236,7 @@ def residual_law(
             f"{given[0]} belongs to action='absolute'; the residual map takes "
             "gain_octaves and cutoff_octaves"
         )
-    gain_octaves = positive_number(gain_octaves, "gain_octaves")
+    gain_octaves = octave_pair(gain_octaves, "gain_octaves")
     cutoff_octaves = positive_number(cutoff_octaves, "cutoff_octaves")
     params = catalogue.default_parameters(law, task, law_kwargs)
     agent = catalogue.build_agent(law, params)

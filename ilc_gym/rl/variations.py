@@ -91,6 +91,25 @@ class VariationFamily(Protocol):
     def nominal(self) -> Variation: ...
 
 
+DISTURBANCE_PROBABILITY = 0.75
+"""Share of the built-in families' episodes with a trial-varying disturbance."""
+DISTURBANCE_RATIO = (3e-3, 3e-2)
+"""Range of the built-in families' disturbance level ρ_d (:class:`_TaskFamily`)."""
+DISTURBANCE_CUTOFF_HZ = (1.0, 20.0)
+"""Range of the built-in families' disturbance bandwidth f_d, Hz."""
+NO_DISTURBANCE = {"disturbance_ratio": 0.0, "disturbance_cutoff_hz": None}
+"""The description of a variation without a trial-varying disturbance."""
+
+
+def disturbance_group(description: dict[str, Any]) -> dict[str, str]:
+    """The ``disturbance`` breakdown group of a variation: none / weak (ρ_d < 1 %) /
+    strong (ρ_d ≥ 1 %)."""
+    ratio = float(description.get("disturbance_ratio") or 0.0)
+    if ratio <= 0:
+        return {"disturbance": "none"}
+    return {"disturbance": "strong (>= 1 %)" if ratio >= 0.01 else "weak (< 1 %)"}
+
+
 def _check_split(split: str) -> str:
     if split not in SPLITS:
         raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
@@ -142,7 +161,18 @@ def perturbed_tt3000(
 
 class _TaskFamily:
     """What every family draws the same way: the reference (random raised cosines for training,
-    named references in turn for the test split) and the measurement noise ρ·max|r|.
+    named references in turn for the test split), the measurement noise ρ·max|r| and the
+    trial-varying disturbance.
+
+    The disturbance (with probability ``disturbance_probability``, else none) is band-limited
+    noise drawn anew every trial by the base env (:mod:`ilc_gym.envs.disturbances`, kind
+    ``"noise"``: white noise through a 2nd-order Butterworth low-pass at f_d) of standard
+    deviation ρ_d·s·max|r| per channel, where s is the family's ``disturbance_scale`` of the
+    channel: 1 where it acts at a linear plant's output (the same units as the reference),
+    the joint's nominal stiffness Kp (N·m/rad) where it acts as a torque at a robot's joint
+    (so ρ_d is the share of the reference peak that the torque would move the joint
+    statically). ILC cannot learn it away, and a fixed gain feeds it back into the next trial
+    (the floor of :mod:`ilc_gym.rl.features`).
 
     Args:
         noise_ratio: range of ρ (noise std / max|r|), log-uniform.
@@ -151,6 +181,9 @@ class _TaskFamily:
         test_references: the held-out references of the ``"test"`` split.
         duration: trial length T, s.
         dt: sampling period, s.
+        disturbance_probability: probability of a trial-varying disturbance in an episode.
+        disturbance_ratio: range of ρ_d, log-uniform.
+        disturbance_cutoff_hz: range of f_d, log-uniform, Hz (below the Nyquist frequency).
     """
 
     def __init__(
@@ -161,7 +194,20 @@ class _TaskFamily:
         test_references: tuple[str, ...],
         duration: float,
         dt: float,
+        disturbance_probability: float = 0.0,
+        disturbance_ratio: tuple[float, float] = (1e-3, 1e-2),
+        disturbance_cutoff_hz: tuple[float, float] = (1.0, 10.0),
     ) -> None:
+        self.disturbance_probability = probability(
+            disturbance_probability, "disturbance_probability"
+        )
+        self.disturbance_ratio = _check_range(disturbance_ratio, "disturbance_ratio")
+        self.disturbance_cutoff_hz = _check_range(disturbance_cutoff_hz, "disturbance_cutoff_hz")
+        if self.disturbance_cutoff_hz[1] >= 0.5 / dt:
+            raise ValueError(
+                f"disturbance_cutoff_hz must stay below the Nyquist frequency {0.5 / dt:g} Hz, "
+                f"got {disturbance_cutoff_hz!r}"
+            )
         self.noise_ratio = _check_range(noise_ratio, "noise_ratio")
         self.amplitude_deg = _check_range(amplitude_deg, "amplitude_deg")
         self.harmonics = positive_int(harmonics, "harmonics")
@@ -174,27 +220,72 @@ class _TaskFamily:
         for name in self.test_references:  # fail early on an unknown name
             make_reference(name, duration=self.duration, dt=self.dt)
 
+    channels = 1
+    """Channels of the reference: 1 ((p,), the one learning joint) or n ((p, n), one
+    training shape drawn per channel; a named test reference on every channel)."""
+
+    def _raised_cosines(self, rng: np.random.Generator) -> tuple[np.ndarray, str]:
+        """One training reference (p,) and its name (class docstring)."""
+        t = np.arange(self.p) * self.dt / self.duration
+        k = int(rng.integers(1, self.harmonics + 1))
+        m = np.arange(1, k + 1)
+        a = rng.normal(size=k) / m
+        shape = (a[None, :] * (1.0 - np.cos(2.0 * np.pi * m[None, :] * t[:, None]))).sum(1)
+        amplitude = rng.uniform(*self.amplitude_deg)
+        reference = np.deg2rad(amplitude) * shape / np.max(np.abs(shape))
+        return reference, f"raised-cosines(K={k}, peak={amplitude:.1f} deg)"
+
     def _task(
         self, rng: np.random.Generator, split: str, index: int | None
     ) -> tuple[dict[str, Any], dict[str, Any]]:
         """(env kwargs, description) of the reference and the noise."""
         if split == "train":
-            t = np.arange(self.p) * self.dt / self.duration
-            k = int(rng.integers(1, self.harmonics + 1))
-            m = np.arange(1, k + 1)
-            a = rng.normal(size=k) / m
-            shape = (a[None, :] * (1.0 - np.cos(2.0 * np.pi * m[None, :] * t[:, None]))).sum(1)
-            amplitude = rng.uniform(*self.amplitude_deg)
-            reference = np.deg2rad(amplitude) * shape / np.max(np.abs(shape))
-            name = f"raised-cosines(K={k}, peak={amplitude:.1f} deg)"
+            columns = [self._raised_cosines(rng) for _ in range(self.channels)]
+            reference = (
+                columns[0][0] if self.channels == 1 else np.stack([c[0] for c in columns], 1)
+            )
+            name = " | ".join(c[1] for c in columns)
         else:
             if index is None:
                 index = int(rng.integers(len(self.test_references)))
             name = self.test_references[index % len(self.test_references)]
-            reference = make_reference(name, duration=self.duration, dt=self.dt)[:, 0]
+            named = make_reference(name, duration=self.duration, dt=self.dt, n=self.channels)
+            reference = named[:, 0] if self.channels == 1 else named
         rho = _log_uniform(rng, self.noise_ratio)
         noise = rho * float(np.max(np.abs(reference)))
-        return {"reference": reference, "noise_std": noise}, {"noise_ratio": rho, "reference": name}
+        kwargs, description = self._disturbance(rng, reference)
+        return (
+            {"reference": reference, "noise_std": noise, **kwargs},
+            {"noise_ratio": rho, "reference": name, **description},
+        )
+
+    disturbance_scale: np.ndarray | float = 1.0
+    """s of the disturbance's RMS ρ_d·s·max|r| (class docstring), a number or one per channel."""
+    disturbance_kwargs: dict[str, Any] = {}  # noqa: RUF012 - read only
+    """Base-env keyword arguments every disturbed variation adds (``disturbance_at``)."""
+
+    def _disturbance(
+        self, rng: np.random.Generator, reference: np.ndarray
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        """(env kwargs, description) of the episode's trial-varying disturbance; the three
+        numbers are drawn whether or not the episode has one (the stream stays aligned)."""
+        present = bool(rng.uniform() < self.disturbance_probability)
+        ratio = _log_uniform(rng, self.disturbance_ratio)
+        cutoff = _log_uniform(rng, self.disturbance_cutoff_hz)
+        if not present:
+            return {}, dict(NO_DISTURBANCE)
+        peak = np.max(np.abs(np.reshape(reference, (len(reference), -1))), axis=0)
+        rms = ratio * np.asarray(self.disturbance_scale, dtype=float) * peak
+        spec = {
+            "kind": "noise",
+            "rms": rms.tolist() if rms.size > 1 else float(rms[0]),
+            "cutoff_hz": cutoff,
+            "order": 2,
+        }
+        return (
+            {"disturbance": [spec], **self.disturbance_kwargs},
+            {"disturbance_ratio": ratio, "disturbance_cutoff_hz": cutoff},
+        )
 
 
 class LinearTT3000Family(_TaskFamily):
@@ -208,7 +299,11 @@ class LinearTT3000Family(_TaskFamily):
         resonance_damping: range of its damping ratio ζ, log-uniform.
         noise_ratio, amplitude_deg, harmonics, test_references, duration: the task (reference
             and noise, see :class:`_TaskFamily`); dt is eq. 12's 0.01 s.
+        disturbance_probability, disturbance_ratio, disturbance_cutoff_hz: the trial-varying
+            disturbance (:class:`_TaskFamily`), at the plant's output (s = 1).
     """
+
+    disturbance_kwargs: dict[str, Any] = {"disturbance_at": "output"}  # noqa: RUF012
 
     def __init__(
         self,
@@ -223,9 +318,20 @@ class LinearTT3000Family(_TaskFamily):
         harmonics: int = 4,
         test_references: tuple[str, ...] = TEST_REFERENCES,
         duration: float = 1.0,
+        disturbance_probability: float = DISTURBANCE_PROBABILITY,
+        disturbance_ratio: tuple[float, float] = DISTURBANCE_RATIO,
+        disturbance_cutoff_hz: tuple[float, float] = DISTURBANCE_CUTOFF_HZ,
     ) -> None:
         super().__init__(
-            noise_ratio, amplitude_deg, harmonics, test_references, duration, plants.TT3000_DT
+            noise_ratio,
+            amplitude_deg,
+            harmonics,
+            test_references,
+            duration,
+            plants.TT3000_DT,
+            disturbance_probability,
+            disturbance_ratio,
+            disturbance_cutoff_hz,
         )
         self.dc_gain_factor = _check_range(dc_gain_factor, "dc_gain_factor")
         self.pole_factor = _check_range(pole_factor, "pole_factor")
@@ -251,14 +357,19 @@ class LinearTT3000Family(_TaskFamily):
                 "resonance_damping": None,
                 "noise_ratio": 0.0,
                 "reference": "cosine",
+                **NO_DISTURBANCE,
             },
         )
 
     @staticmethod
     def categories(description: dict[str, Any]) -> dict[str, str]:
-        """Breakdown groups of a variation: ``plant`` = resonant / no resonance."""
+        """Breakdown groups of a variation: ``plant`` = resonant / no resonance, and
+        ``disturbance`` (:func:`disturbance_group`)."""
         resonant = description.get("resonance_hz") is not None
-        return {"plant": "resonant" if resonant else "no resonance"}
+        return {
+            "plant": "resonant" if resonant else "no resonance",
+            **disturbance_group(description),
+        }
 
     def sample(
         self, rng: np.random.Generator, split: str = "train", index: int | None = None
@@ -298,6 +409,9 @@ class ScaraFamily(_TaskFamily):
         payload_kg: range of m, uniform, kg.
         shoulder_friction: range of c, uniform, N·m.
         noise_ratio, amplitude_deg, harmonics, test_references, duration, dt: the task.
+        disturbance_probability, disturbance_ratio, disturbance_cutoff_hz: the trial-varying
+            disturbance (:class:`_TaskFamily`), a torque on the shoulder (s = its nominal
+            Kp, 300 N·m/rad).
     """
 
     def __init__(
@@ -312,8 +426,24 @@ class ScaraFamily(_TaskFamily):
         test_references: tuple[str, ...] = TEST_REFERENCES,
         duration: float = 1.0,
         dt: float = paper_000.DT,
+        disturbance_probability: float = DISTURBANCE_PROBABILITY,
+        disturbance_ratio: tuple[float, float] = DISTURBANCE_RATIO,
+        disturbance_cutoff_hz: tuple[float, float] = DISTURBANCE_CUTOFF_HZ,
     ) -> None:
-        super().__init__(noise_ratio, amplitude_deg, harmonics, test_references, duration, dt)
+        super().__init__(
+            noise_ratio,
+            amplitude_deg,
+            harmonics,
+            test_references,
+            duration,
+            dt,
+            disturbance_probability,
+            disturbance_ratio,
+            disturbance_cutoff_hz,
+        )
+        from ilc_gym.envs.scara.robot import DEFAULT_KP  # pybullet only when the robot is used
+
+        self.disturbance_scale = float(DEFAULT_KP[0])
         self.kp_factor = _check_range(kp_factor, "kp_factor")
         self.payload_kg = _check_range(payload_kg, "payload_kg", positive=False)
         self.shoulder_friction = _check_range(
@@ -345,14 +475,19 @@ class ScaraFamily(_TaskFamily):
                 "shoulder_friction": 0.0,
                 "noise_ratio": 0.0,
                 "reference": "cosine",
+                **NO_DISTURBANCE,
             },
         )
 
     @staticmethod
     def categories(description: dict[str, Any]) -> dict[str, str]:
-        """Breakdown groups: ``payload`` = light (< 1 kg) / heavy (≥ 1 kg)."""
+        """Breakdown groups: ``payload`` = light (< 1 kg) / heavy (≥ 1 kg), and
+        ``disturbance`` (:func:`disturbance_group`)."""
         heavy = description.get("payload_kg", 0.0) >= 1.0
-        return {"payload": "heavy (>= 1 kg)" if heavy else "light (< 1 kg)"}
+        return {
+            "payload": "heavy (>= 1 kg)" if heavy else "light (< 1 kg)",
+            **disturbance_group(description),
+        }
 
     def sample(
         self, rng: np.random.Generator, split: str = "train", index: int | None = None
@@ -385,6 +520,10 @@ _DEFAULT_FAMILIES = {"ILCLinear-v0": LinearTT3000Family, "ILCScara-v0": ScaraFam
 
 def default_family(base_env: str) -> VariationFamily | None:
     """The built-in family of ``base_env`` (None: the env id has none, no randomization)."""
+    if base_env == "ILCArm6-v0":  # its own module, which builds on this one
+        from ilc_gym.rl.arm_family import Arm6Family
+
+        return Arm6Family()
     factory = _DEFAULT_FAMILIES.get(base_env)
     return factory() if factory is not None else None
 

@@ -387,7 +387,7 @@ def test_ctrl_c_keeps_the_last_checkpoint(tmp_path):
     kept = Path(summary["last_checkpoint"])
     assert kept.is_file() and not list((out / "checkpoints").glob(".*tmp*"))
     model = load_model(kept)
-    assert model.observation_space.shape == (13,)
+    assert model.observation_space.shape == (14,)
 
 
 # -- residual actions, the zero row, the learned schedule as an agent, the shipped models ------
@@ -420,19 +420,32 @@ def test_zero_residual_action_is_the_catalogue_law_bit_for_bit(env_id, trials):
 
 def test_residual_map_ranges_clipping_inverse_and_errors():
     env = ScheduleEnv(trials=3, per_joint=True)
-    assert (env.gain_octaves, env.cutoff_octaves) == (1.0, 2.0)
+    assert (env.gain_octaves, env.cutoff_octaves) == ((3.0, 1.0), 2.0)
     gain, cut = env.schedule([-1.0, -1.0])
-    assert gain[0] == 0.5 and cut[0] == 3.75  # γ₀/2, f₀/4
+    assert gain[0] == 0.125 and cut[0] == 3.75  # γ₀/8, f₀/4
     gain, cut = env.schedule([1.0, 1.0])
     assert gain[0] == 2.0 and cut[0] == 50.0  # 4 f₀ = 60 Hz capped at the Nyquist frequency
     gain, cut = env.schedule([0.5, -0.5])
     assert gain[0] == pytest.approx(np.sqrt(2.0)) and cut[0] == pytest.approx(7.5)
     np.testing.assert_array_equal(env.schedule([9.0, -9.0]), env.schedule([1.0, -1.0]))
-    a = env.action_for(0.8, 11.0)
-    gain, cut = env.schedule(a)
-    assert gain[0] == pytest.approx(0.8, rel=1e-6) and cut[0] == pytest.approx(11.0, rel=1e-6)
+    gain, cut = env.schedule([-0.5, 0.5])
+    assert gain[0] == pytest.approx(2.0**-1.5) and cut[0] == pytest.approx(30.0)
+    for target in (0.8, 1.6, 0.2):  # down and up: the inverse uses the side's octaves
+        a = env.action_for(target, 11.0)
+        gain, cut = env.schedule(a)
+        assert gain[0] == pytest.approx(target, rel=1e-6)
+        assert cut[0] == pytest.approx(11.0, rel=1e-6)
     wide = ScheduleEnv(trials=3, gain_octaves=2.0, cutoff_octaves=1.0)
+    assert wide.gain_octaves == (2.0, 2.0)
     assert wide.schedule([-1.0, -1.0])[0][0] == 0.25 and wide.schedule([-1.0, -1.0])[1][0] == 7.5
+    assert wide.schedule([1.0, 1.0])[0][0] == 4.0
+    lopsided = ScheduleEnv(trials=3, gain_octaves=(1.0, 0.5))
+    assert lopsided.schedule([-1.0, 0.0])[0][0] == 0.5
+    assert lopsided.schedule([1.0, 0.0])[0][0] == pytest.approx(np.sqrt(2.0))
+    with pytest.raises(ValueError, match=r"gain_octaves must be a positive number or a pair"):
+        ScheduleEnv(gain_octaves=(1.0, 2.0, 3.0))
+    with pytest.raises(ValueError, match=r"gain_octaves \(up\) must be a positive finite"):
+        ScheduleEnv(gain_octaves=(1.0, -2.0))
     with pytest.raises(ValueError, match="action must be one of"):
         ScheduleEnv(action="relative")
     with pytest.raises(ValueError, match="gain_range belongs to action='absolute'"):
@@ -441,6 +454,8 @@ def test_residual_map_ranges_clipping_inverse_and_errors():
         ScheduleEnv(cutoff_octaves=0.0)
     with pytest.raises(ValueError, match="gain is outside the action range"):
         env.action_for(3.0, 15.0)
+    with pytest.raises(ValueError, match="gain is outside the action range"):
+        env.action_for(0.1, 15.0)
 
 
 def test_evaluate_zero_row_scores_exactly_the_law_it_wraps():

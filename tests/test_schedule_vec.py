@@ -28,6 +28,7 @@ NO_FRICTION = {"variations": ScaraFamily(shoulder_friction=(0.0, 0.0))}
 CASES = {
     "ILCLinearSchedule-v0": ({}, (3, 4, 5)),
     "ILCScaraSchedule-v0": (NO_FRICTION, (3, 4, 3)),
+    "ILCArm6Schedule-v0": ({}, (3, 2, 3)),  # its family draws no friction: exact by default
 }
 
 
@@ -70,6 +71,7 @@ def test_batched_vec_env_equals_a_dummy_vec_env_over_several_episodes(env_id, co
     _assert_same_infos(ours.reset_infos, theirs.reset_infos)
     rng = np.random.default_rng(1)
     ends = np.zeros(count, int)
+    fraction = -1 - ours.action_space.shape[0]  # the trial fraction, before the last action
     for _ in range(9):  # ≥ 2 episodes of every env (at most 4 steps each)
         actions = rng.uniform(-1, 1, (count, *ours.action_space.shape)).astype(np.float32)
         ours.step_async(actions)
@@ -80,8 +82,8 @@ def test_batched_vec_env_equals_a_dummy_vec_env_over_several_episodes(env_id, co
         ends += result[2]
         for k in np.flatnonzero(result[2]):  # the finished episode's last obs, the new first
             assert result[3][k]["TimeLimit.truncated"]
-            assert result[3][k]["terminal_observation"][-3] == 1.0  # trial fraction 1
-            assert result[0][k][-3] == 0.0
+            assert result[3][k]["terminal_observation"][fraction] == 1.0
+            assert result[0][k][fraction] == 0.0
     assert np.all(ends >= 2)
     # the VecEnv API acts on the schedule envs as DummyVecEnv's does
     assert ours.get_attr("trials") == theirs.get_attr("trials") == list(trials[:count])
@@ -89,8 +91,8 @@ def test_batched_vec_env_equals_a_dummy_vec_env_over_several_episodes(env_id, co
     ours.set_attr("note", "x")
     assert ours.get_attr("note") == ["x"] * count
     np.testing.assert_array_equal(
-        ours.env_method("schedule", np.full(2, 0.5), indices=[0]),
-        theirs.env_method("schedule", np.full(2, 0.5), indices=[0]),
+        ours.env_method("schedule", np.full(ours.action_space.shape, 0.5), indices=[0]),
+        theirs.env_method("schedule", np.full(ours.action_space.shape, 0.5), indices=[0]),
     )
     if env_id == "ILCLinearSchedule-v0":
         _assert_divergence_resets_alike(ours, theirs, count)

@@ -14,6 +14,7 @@ from ilc_gym.agents.d_type import (
     UnitGainDTypeILC,
     cutoff_update,
 )
+from ilc_gym.agents.decreasing_gain import DecreasingGainILC
 from ilc_gym.agents.gradient import GradientILC, gradient_update
 from ilc_gym.agents.model_free import ModelFreeILC
 from ilc_gym.agents.norm_optimal import NormOptimalILC, norm_optimal_update
@@ -29,6 +30,7 @@ __all__ = [
     "ConstrainedNormOptimalILC",
     "CutoffILC",
     "DTypeILC",
+    "DecreasingGainILC",
     "GradientILC",
     "ILCAgent",
     "ModelFreeILC",

@@ -12,7 +12,9 @@ envs; :func:`ilc_gym.agents.task.task_from_env` asks the env for it).
 Agents: ``phase-lead`` (paper 000 eq. 10), ``wavelet-tuning`` (paper 000 Sec. III-A),
 ``d-type`` (paper 002 eq. 9), ``approx-d-type`` (eq. 23), ``unit-gain-d-type`` (eq. 14),
 ``phase-cancel`` (Remark 3), ``ql-filter``, ``norm-optimal``, ``gradient``,
-``constrained-norm-optimal`` and ``model-free`` (the field's laws); each entry's defaults
+``constrained-norm-optimal`` and ``model-free`` (the field's laws), and ``decreasing-gain``
+(one of the phase-lead / D-type laws with the stochastic-approximation gain
+γ_j = γ₀/(1 + (j − 1)/k₀), :mod:`ilc_gym.agents.decreasing_gain`); each entry's defaults
 function documents its rule.
 
 Parameter overrides (``--set agent.param=value``) are checked against the law's constructor
@@ -48,6 +50,7 @@ from ilc_gym.agents import design
 from ilc_gym.agents.base import ILCAgent
 from ilc_gym.agents.constrained_norm_optimal import ConstrainedNormOptimalILC
 from ilc_gym.agents.d_type import ApproxDTypeILC, DTypeILC, UnitGainDTypeILC
+from ilc_gym.agents.decreasing_gain import FALLBACK_K0, WRAPPABLE_LAWS, DecreasingGainILC
 from ilc_gym.agents.gradient import GradientILC
 from ilc_gym.agents.model_free import ModelFreeILC
 from ilc_gym.agents.norm_optimal import NormOptimalILC
@@ -84,12 +87,16 @@ class AgentEntry:
             ``QLFilterILC.from_model``); its signature's names are the valid parameters.
         summary: one line naming the law, its paper and equation.
         defaults: ``defaults(task) -> dict`` of constructor arguments for a task.
+        complete: ``complete(task, params) -> dict`` for defaults that depend on other
+            parameters' values (a wrapper's base law): called with every parameter after the
+            defaults and the overrides, its result updates them (``None``: no such defaults).
     """
 
     name: str
     factory: Callable[..., Any]
     summary: str
     defaults: Callable[[Task], dict[str, Any]]
+    complete: Callable[[Task, dict[str, Any]], dict[str, Any]] | None = None
 
     @property
     def parameters(self) -> list[str]:
@@ -113,8 +120,38 @@ LAW_CLASSES: tuple[type, ...] = (
     GradientILC,
     ConstrainedNormOptimalILC,
     ModelFreeILC,
+    DecreasingGainILC,
 )
 """Every law class of ilc-gym (what an agent file, :mod:`ilc_gym.agents.persist`, may name)."""
+
+
+def _decreasing_gain_defaults(task: Task) -> dict[str, Any]:
+    """The base law's catalogue parameters for the task (``law``, default phase-lead) and
+    k₀ by the designer's rule on the task's nominal model: the trials the base law needs,
+    noise-free, to come within a factor 2 of its lowest error (``k0="auto"``), or
+    :data:`~ilc_gym.agents.decreasing_gain.FALLBACK_K0` = 20 trials without a model."""
+    return {}
+
+
+def _decreasing_gain_parameters(task: Task, params: dict[str, Any]) -> dict[str, Any]:
+    """``decreasing-gain``: the base law ``law``'s catalogue parameters for the task, with the
+    ``law_parameters`` given applied to them; for ``k0="auto"`` the task's nominal models (the
+    rule of :func:`ilc_gym.agents.decreasing_gain.design_k0` runs at ``reset``), or, when the
+    task has none, ``k0`` = :data:`~ilc_gym.agents.decreasing_gain.FALLBACK_K0` trials."""
+    law = params["law"]
+    if not isinstance(law, str) or law not in WRAPPABLE_LAWS:
+        raise ValueError(f"law must be one of {sorted(WRAPPABLE_LAWS)}, got {law!r}")
+    given = params.get("law_parameters") or {}
+    if not isinstance(given, Mapping):
+        raise ValueError(f"law_parameters must be a dict of {law}'s arguments, got {given!r}")
+    out: dict[str, Any] = {"law_parameters": default_parameters(law, task, given)}
+    if params.get("k0") == "auto" and params.get("model") is None:
+        try:
+            out["model"] = list(task.models)
+        except ValueError:  # no nominal model: the documented fixed k0
+            out["k0"] = FALLBACK_K0
+    return out
+
 
 CATALOGUE: dict[str, AgentEntry] = {
     entry.name: entry
@@ -184,6 +221,13 @@ CATALOGUE: dict[str, AgentEntry] = {
             ModelFreeILC,
             "gradient ILC with the adjoint measured by time-reversed probe trials",
             design.model_free_defaults,
+        ),
+        AgentEntry(
+            "decreasing-gain",
+            DecreasingGainILC,
+            "a base law with the decreasing gain g0/(1 + (j-1)/k0) (stochastic approximation)",
+            _decreasing_gain_defaults,
+            _decreasing_gain_parameters,
         ),
     )
 }
@@ -329,6 +373,8 @@ def default_parameters(
     _check_bands(name, entry, task, {k: v for k, v in defaults.items() if k not in overrides})
     params.update(defaults)
     params.update(overrides)
+    if entry.complete is not None:
+        params.update(entry.complete(task, params))
     return params
 
 

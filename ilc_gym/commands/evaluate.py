@@ -5,7 +5,9 @@ checkpoint after an interrupted run; or a ``.zip`` in one — a model is a pickl
 code, so only folders with the ``config.json`` / ``train.json`` train writes are loaded:
 :func:`ilc_gym.rl.training.resolve_model`), rebuilds the schedule env from the folder's
 ``config.json``, and runs :func:`ilc_gym.rl.evaluation.evaluate` (with residual actions it
-adds the ``zero`` row, the policy at rest, which must score exactly the law it wraps). Writes
+adds the ``zero`` row, the policy at rest, which must score exactly the law it wraps; the
+``theory`` row is the decreasing-gain schedule on the env's own law). Under the table it prints
+the best fixed law and the learned − best-fixed and learned − theory paired differences. Writes
 ``summary.csv``, ``summary.json``, ``campaigns.csv``, ``schedules.csv``, ``rms.png`` and
 ``schedule.png`` to ``--out`` and prints the summary and the breakdown tables.
 """
@@ -37,7 +39,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="compare a learned schedule with the hand-designed laws on held-out variations",
         description=(
             "Score a trained schedule policy, the zero residual action (the wrapped law itself), "
-            "a random policy and the fixed hand-designed laws on the same held-out variations "
+            "a random policy, the theory's decreasing-gain schedule and the fixed hand-designed "
+            "laws on the same held-out variations "
             "(plants, references and noise training never saw); write tables and plots to --out."
         ),
     )
@@ -147,6 +150,7 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         "mean log10(rms_0/rms_j) over trials 1.. (higher is better)"
     )
     print(result.table())
+    print(result.comparison_line())
     print()
     print(result.breakdown_table())
     print(f"\nwrote {', '.join(p.name for p in written)} to {out}")

@@ -10,6 +10,12 @@ seed, so every method sees the same plant, reference and measurement-noise seque
   is the catalogue law the schedule env wraps: its row must equal that law's row (phase-lead's
   by default), a built-in fairness check;
 - ``"random"``: uniform random actions in [−1, 1] (a seeded generator);
+- ``"theory"`` (``include_theory``): stochastic-approximation ILC's decreasing gain on the
+  env's own law, the catalogue's ``decreasing-gain`` law (γ_j = γ₀/(1 + (j − 1)/k₀),
+  :class:`ilc_gym.agents.DecreasingGainILC`) wrapping the schedule env's ``law_name`` with its
+  ``law_parameters`` (the residual map's zero action is exactly that law; with the absolute
+  map, the law's catalogue parameters) and k₀ by the designer's rule on the designer task's
+  nominal model, run on the base env like the fixed laws;
 - the hand-designed laws (:data:`BASELINES`), fixed through the campaign and run by
   :func:`ilc_gym.run_campaign` on the base env, built by the agent catalogue with its paper
   defaults for the family's set-up (:func:`hand_designed_agents`; the same agents as
@@ -20,6 +26,11 @@ seed, so every method sees the same plant, reference and measurement-noise seque
 
 Each campaign is scored by :func:`ilc_gym.metrics.campaign_score` (the schedule env's return), so
 all methods are judged by one rule, including its divergence cut-off.
+
+:meth:`Evaluation.comparisons` names the best fixed law (the highest mean score among the
+hand-designed fixed rows, the ``zero`` row counting as the env's law) and gives the learned
+schedule's paired difference ± SE against it and against ``theory``; ``ilc-gym evaluate`` prints
+it under the table and ``summary.json`` stores it (``comparisons``).
 """
 
 from __future__ import annotations
@@ -54,6 +65,7 @@ __all__ = [
     "hand_designed_agents",
     "policy_campaign",
     "sb3_policy",
+    "theory_agent",
     "variation_groups",
 ]
 
@@ -96,6 +108,10 @@ class Campaign:
 
 BASELINES = ("phase-lead", "wavelet-tuning", "unit-gain-d-type")
 """The hand-designed laws :func:`evaluate` compares with by default (catalogue names)."""
+THEORY = "theory"
+"""The method name of the decreasing-gain schedule (:func:`theory_agent`)."""
+_NOT_FIXED = ("learned", "random", THEORY)
+"""Rows that are not a fixed hand-designed law (``zero`` is: the env's law)."""
 
 
 def baseline_task(env: ScheduleEnv) -> Task:
@@ -130,6 +146,20 @@ def hand_designed_agents(
         name: (lambda name=name, p=p: catalogue.build_agent(name, p)) for name, p in params.items()
     }
     return factories, params
+
+
+def theory_agent(env: ScheduleEnv) -> tuple[Callable[[], Agent], dict[str, Any]]:
+    """A factory of the ``decreasing-gain`` law wrapping the schedule env's own law
+    (``env.law_name``) with the designer parameters the residual map uses
+    (``env.law_parameters``; with the absolute map, which has none, the law's catalogue
+    parameters on the designer task), k₀ by the catalogue's rule on the designer task, and the
+    parameters it is built with."""
+    task = env.designer_task()
+    overrides: dict[str, Any] = {"law": env.law_name}
+    if env.law_parameters is not None:
+        overrides["law_parameters"] = dict(env.law_parameters)
+    params = catalogue.default_parameters("decreasing-gain", task, overrides)
+    return (lambda: catalogue.build_agent("decreasing-gain", params)), params
 
 
 def policy_campaign(
@@ -229,6 +259,50 @@ class Evaluation:
                 )
             rows.append(row)
         return rows
+
+    def comparisons(self) -> dict[str, Any]:
+        """The learned schedule against the best fixed law and the theory schedule:
+        ``best_fixed`` (the highest ``score_mean`` among the fixed hand-designed rows, ``zero``
+        counting as the env's law; None without one) and, when a learned schedule was
+        evaluated, ``learned_minus_best_fixed`` and ``learned_minus_theory`` (each
+        ``{"method", "diff", "se", "wins", "losses"}``: the :meth:`summary` row's paired
+        difference, or None without that row)."""
+        rows = {r["method"]: r for r in self.summary()}
+        fixed = [r for m, r in rows.items() if m not in _NOT_FIXED]
+        best = max(fixed, key=lambda r: r["score_mean"])["method"] if fixed else None
+
+        def paired(method: str | None) -> dict[str, Any] | None:
+            row = rows.get(method) if method is not None else None
+            if row is None or "learned_diff" not in row:
+                return None
+            return {
+                "method": method,
+                "diff": row["learned_diff"],
+                "se": row["learned_diff_se"],
+                "wins": row["learned_wins"],
+                "losses": row["learned_losses"],
+            }
+
+        return {
+            "best_fixed": best,
+            "learned_minus_best_fixed": paired(best),
+            "learned_minus_theory": paired(THEORY),
+        }
+
+    def comparison_line(self) -> str:
+        """:meth:`comparisons` as the line ``ilc-gym evaluate`` prints under the table."""
+        c = self.comparisons()
+        if c["best_fixed"] is None:
+            return "best fixed law: none evaluated"
+        parts = [f"best fixed law: {c['best_fixed']}"]
+        for key, label in (
+            ("learned_minus_best_fixed", "learned − best fixed"),
+            ("learned_minus_theory", "learned − theory"),
+        ):
+            d = c[key]
+            if d is not None:
+                parts.append(f"{label} {d['diff']:+.3f} ±{d['se']:.3f} ({d['wins']}/{d['losses']})")
+        return "; ".join(parts)
 
     def breakdowns(self) -> dict[str, dict[str, dict[str, float]]]:
         """Mean score per category, group of variations and method:
@@ -373,6 +447,7 @@ class Evaluation:
         payload = {
             "config": self.config,
             "summary": rows,
+            "comparisons": self.comparisons(),
             "breakdowns": self.breakdowns(),
             "campaigns": [
                 {
@@ -419,10 +494,12 @@ def evaluate(
     baselines: Mapping[str, Callable[[], Agent]] | None = None,
     include_random: bool = True,
     include_zero: bool | None = None,
+    include_theory: bool = True,
     progress: bool = False,
 ) -> Evaluation:
     """Run ``policy`` (None: skip), the zero action (``include_zero``; default: with the
-    residual action map), the random policy and the ``baselines`` (default
+    residual action map), the random policy, the theory schedule (``include_theory``:
+    :func:`theory_agent`) and the ``baselines`` (default
     :func:`hand_designed_agents`) on ``variations`` held-out
     variations of ``env``'s family (seed ``seed``); base seeds ``seed·10⁶ + i``."""
     if env.family is None:
@@ -454,6 +531,9 @@ def evaluate(
         methods.append(
             ("random", lambda v, s, i: policy_campaign(env, random_policy, v, s, i, "random"))
         )
+    if include_theory:
+        theory, config["theory"] = theory_agent(env)
+        methods.append((THEORY, lambda v, s, i: agent_campaign(env, theory(), v, s, i, THEORY)))
     for name, factory in baselines.items():
         methods.append(
             (name, lambda v, s, i, f=factory, n=name: agent_campaign(env, f(), v, s, i, n))

@@ -447,7 +447,7 @@ def test_evaluate_zero_row_scores_exactly_the_law_it_wraps():
     env = gym.make("ILCLinearSchedule-v0", trials=10).unwrapped
     factories, _ = hand_designed_agents(env, ["phase-lead"])
     ev = evaluate(env, None, variations=3, seed=2, baselines=factories, include_random=False)
-    assert ev.methods == ["zero", "phase-lead"]
+    assert ev.methods == ["zero", "theory", "phase-lead"]
     assert [c.score for c in ev.of("zero")] == [c.score for c in ev.of("phase-lead")]
     absolute = gym.make("ILCLinearSchedule-v0", trials=10, action="absolute").unwrapped
     assert "zero" not in evaluate(absolute, None, variations=1, baselines={}).methods

@@ -42,6 +42,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalC
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecMonitor
 
 from ilc_gym.rl import shipped
+from ilc_gym.rl.digest import library_versions, policy_digest
 from ilc_gym.rl.schedule_vec import BatchedScheduleVecEnv, NotBatchable
 from ilc_gym.validation import positive_int
 
@@ -102,6 +103,10 @@ class TrainResult:
     interrupted: bool
     last_checkpoint: str | None
     model: str | None
+    policy_sha256: str | None = None
+    """:func:`ilc_gym.rl.digest.policy_digest` of the final model (None without one)."""
+    versions: dict[str, str] | None = None
+    """:func:`ilc_gym.rl.digest.library_versions` of the training run."""
 
 
 def _make_env(env_id: str, env_kwargs: dict[str, Any], ignore_sigint: bool) -> gym.Env:
@@ -358,6 +363,8 @@ def train(
         interrupted=interrupted,
         last_checkpoint=None if saver.last is None else str(saver.last),
         model=None if final is None else str(final),
+        policy_sha256=None if final is None else policy_digest(model),
+        versions=library_versions(),
     )
     (out / "train.json").write_text(json.dumps(asdict(result), indent=2))
     return result

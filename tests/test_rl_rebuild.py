@@ -1,0 +1,60 @@
+"""Learned results that rebuild: a short seeded training run's policy is pinned by its digest,
+and every shipped policy is the one its ``train.json`` says was trained."""
+
+import json
+
+import pytest
+
+from ilc_gym.rl.digest import library_versions, policy_digest
+from ilc_gym.rl.shipped import shipped_dir, shipped_models
+from ilc_gym.rl.training import load_model, train
+
+# The short run below, trained with this package's training path (schedule env, features,
+# action map, PPO defaults, seeding) and these library versions. A change to the training
+# path changes the digest and fails this test: re-pin it on purpose, and rebuild the shipped
+# policies (make models), whose weights then change too.
+PINNED_DIGEST = "cdd60b1f2b961bc1eff8935c2380b4055c95ef81edc389cceff33bb64fa4dfad"
+PINNED_VERSIONS = {
+    "torch": "2.13.0+cpu",
+    "stable_baselines3": "2.9.2",
+    "numpy": "2.4.6",
+    "gymnasium": "1.4.0",
+    "scipy": "1.17.1",
+    "PyWavelets": "1.9.0",
+}
+
+
+def test_a_short_seeded_training_run_gives_the_pinned_policy(tmp_path):
+    versions = library_versions()
+    other = {k: (v, versions[k]) for k, v in PINNED_VERSIONS.items() if versions[k] != v}
+    if other:
+        pytest.skip(f"the digest was pinned with other library versions (pinned, here): {other}")
+    result = train(
+        "ILCLinearSchedule-v0",
+        out=tmp_path,
+        timesteps=512,
+        seed=3,
+        checkpoint_every=10_000,
+        env_kwargs={"trials": 8},
+        algo_kwargs={"n_steps": 128, "batch_size": 64, "learning_rate": 1e-3},
+        progress=False,
+        tensorboard=False,
+    )
+    assert result.timesteps == 512
+    assert result.policy_sha256 == PINNED_DIGEST
+    assert policy_digest(load_model(result.model)) == PINNED_DIGEST  # as saved and loaded
+    summary = json.loads((tmp_path / "train.json").read_text())
+    assert summary["policy_sha256"] == PINNED_DIGEST
+    assert summary["versions"] == versions
+
+
+@pytest.mark.parametrize("name", shipped_models())
+def test_each_shipped_policy_is_the_one_its_training_wrote(name):
+    folder = shipped_dir() / name
+    summary = json.loads((folder / "train.json").read_text())
+    assert summary["policy_sha256"] == policy_digest(load_model(folder / "model.zip"))
+    assert set(summary["versions"]) >= set(PINNED_VERSIONS)
+
+
+def test_the_three_families_are_shipped():
+    assert {"linear-ppo", "scara-ppo", "arm6-ppo"} <= set(shipped_models())

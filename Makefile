@@ -30,17 +30,22 @@ bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f; done
 
 # The shipped policies (package data, loaded by name: rl:linear-ppo): train (one env process,
-# 1 torch thread), keep the model and its config, score it on the held-out set (the summary
-# ships with the model). Seeded: same machine and library versions give the same weights.
-# Wall time on a shared 2-core machine: see docs/rl.md.
+# 1 torch thread), say whether each is the very policy shipped (train.json's policy_sha256;
+# the same machine and library versions give the same weights), keep the model and its
+# config, score it on the held-out set (the summary ships with the model).
+# Wall times on a shared 2-core machine: see docs/rl.md.
 MODEL_FILES := model.zip config.json train.json
 SHIPPED := ilc_gym/rl/models
+POLICIES := linear-ppo scara-ppo arm6-ppo
 models: $(STAMP)
 	$(BIN)/ilc-gym train --env ILCLinearSchedule-v0 --timesteps 150000 --n-envs 1 --seed 0 \
 		--checkpoint-every 10000 --out results/models/linear-ppo --force --no-tensorboard --no-progress
 	$(BIN)/ilc-gym train --env ILCScaraSchedule-v0 --timesteps 30000 --n-envs 1 --seed 0 \
 		--checkpoint-every 5000 --out results/models/scara-ppo --force --no-tensorboard --no-progress
-	for m in linear-ppo scara-ppo; do \
+	$(BIN)/ilc-gym train --env ILCArm6Schedule-v0 --timesteps 30000 --n-envs 1 --seed 0 \
+		--checkpoint-every 5000 --out results/models/arm6-ppo --force --no-tensorboard --no-progress
+	for m in $(POLICIES); do \
+		$(BIN)/python -m ilc_gym.rl.digest results/models/$$m $(SHIPPED)/$$m && \
 		rm -rf $(SHIPPED)/$$m && mkdir -p $(SHIPPED)/$$m && \
 		(cd results/models/$$m && cp $(MODEL_FILES) $(CURDIR)/$(SHIPPED)/$$m/) && \
 		MPLBACKEND=Agg $(BIN)/ilc-gym evaluate --model $(SHIPPED)/$$m --out $(SHIPPED)/$$m \

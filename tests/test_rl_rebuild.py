@@ -58,3 +58,20 @@ def test_each_shipped_policy_is_the_one_its_training_wrote(name):
 
 def test_the_three_families_are_shipped():
     assert {"linear-ppo", "scara-ppo", "arm6-ppo"} <= set(shipped_models())
+
+
+def test_a_rebuild_says_whether_it_is_the_shipped_policy(tmp_path):
+    from ilc_gym.rl.digest import compare_training
+
+    def folder(name, digest, torch="2.13.0+cpu"):
+        path = tmp_path / name
+        path.mkdir()
+        summary = {"policy_sha256": digest, "versions": {"torch": torch}}
+        (path / "train.json").write_text(json.dumps(summary))
+        return str(path)
+
+    shipped = folder("shipped", "ab" * 32)
+    assert "the same policy as" in compare_training(folder("same", "ab" * 32), shipped)
+    other = compare_training(folder("other", "cd" * 32, torch="2.14.0"), shipped)
+    assert "a DIFFERENT policy" in other and "'torch': ('2.13.0+cpu', '2.14.0')" in other
+    assert "no trained policy" in compare_training(str(tmp_path / "missing"), shipped)

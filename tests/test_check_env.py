@@ -24,6 +24,7 @@ IDS = sorted(i for i in gym.registry if i.startswith("ILC"))
 def test_every_ilc_id_is_checked():
     assert IDS == [
         "ILCArm6-v0",
+        "ILCArm6Schedule-v0",
         "ILCLinear-v0",
         "ILCLinearSchedule-v0",
         "ILCScara-v0",

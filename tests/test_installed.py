@@ -103,6 +103,7 @@ def test_the_wheel_carries_the_data_and_the_typing_marker(installed):
         "ilc_gym/rl/models/linear-ppo/model.zip",
         "ilc_gym/rl/models/linear-ppo/config.json",
         "ilc_gym/rl/models/scara-ppo/train.json",
+        "ilc_gym/rl/models/arm6-ppo/model.zip",
         "ilc_gym/sweep/examples/paper000-fb-levels.toml",
         "ilc_gym/sweep/examples/paper002-cutoff-gain.toml",
     ):

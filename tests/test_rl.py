@@ -44,7 +44,7 @@ from ilc_gym.trial import run_campaign
 
 torch.set_num_threads(1)
 
-SCHEDULE_ENVS = ["ILCLinearSchedule-v0", "ILCScaraSchedule-v0"]
+SCHEDULE_ENVS = ["ILCLinearSchedule-v0", "ILCScaraSchedule-v0", "ILCArm6Schedule-v0"]
 # the PPO settings of the short run: small rollouts so that a few thousand steps are ~10 updates
 SHORT_PPO = {"n_steps": 256, "batch_size": 64, "learning_rate": 1e-3}
 SHORT_ENV = {"trials": 20, "action": "absolute"}

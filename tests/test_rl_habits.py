@@ -91,7 +91,7 @@ def test_bad_rl_options_exit_2(argv, message, capsys, tmp_path):
 def test_shipped_policies_resolve_by_name_and_a_path_wins(tmp_path, monkeypatch):
     """A shipped policy's name resolves inside the package from any working folder; an
     existing path of the same name is used instead; an unknown name lists the shipped ones."""
-    assert shipped_models() == ["linear-ppo", "scara-ppo"]
+    assert shipped_models() == ["arm6-ppo", "linear-ppo", "scara-ppo"]
     monkeypatch.chdir(tmp_path)
     model, folder = resolve_model("linear-ppo")
     assert folder == shipped_dir() / "linear-ppo" and model == folder / "model.zip"
@@ -100,5 +100,5 @@ def test_shipped_policies_resolve_by_name_and_a_path_wins(tmp_path, monkeypatch)
     mine.mkdir()
     with pytest.raises(FileNotFoundError, match=r"linear-ppo: no model\.zip and no checkpoints"):
         resolve_model("linear-ppo")  # the local folder, not the shipped policy
-    with pytest.raises(ValueError, match=r"shipped: linear-ppo, scara-ppo"):
+    with pytest.raises(ValueError, match=r"shipped: arm6-ppo, linear-ppo, scara-ppo"):
         PolicyAgent("linear-sac")

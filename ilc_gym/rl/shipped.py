@@ -21,7 +21,7 @@ def shipped_dir() -> Path:
 
 
 def shipped_models() -> list[str]:
-    """The names of the shipped policies (``linear-ppo``, ``scara-ppo``), sorted."""
+    """The names of the shipped policies (``arm6-ppo``, ``linear-ppo``, ``scara-ppo``), sorted."""
     folder = shipped_dir()
     if not folder.is_dir():
         return []

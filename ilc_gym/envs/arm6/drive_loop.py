@@ -5,9 +5,11 @@ Both loops keep their per-joint state in a :class:`DriveLoop` over flat lists, r
 first, and compute every physics step with :meth:`DriveLoop.forces`: the same floating-point
 operations, in the same order, for a joint of a single arm and for the same joint of replica k of
 a batched world, which is what keeps sub-env k of the native vector env bit-identical to the
-single env under every drive model. The ideal rigid arm keeps its own hand-unrolled loops
-(:meth:`ilc_gym.envs.arm6.robot.Arm6Robot.track`,
-:meth:`ilc_gym.envs.arm6.batched.BatchedArm6World.track`), unchanged.
+single env under every drive model. One rigid arm (no pacing) runs those operations written
+out for its 6 joints with plain floats (:func:`_track_rigid`, the default digital arm's loop:
+the comprehensions cost more than the physics step's pybullet calls). The ideal rigid arm keeps
+its own hand-unrolled loops (:meth:`ilc_gym.envs.arm6.robot.Arm6Robot.track`,
+:meth:`ilc_gym.envs.arm6.batched.BatchedArm6World.track`).
 
 Per physics step n (state n − 1 read, ``b`` the state-independent torque of
 :meth:`~ilc_gym.envs.arm6.robot.Arm6Robot._bias`), joint i with measured position and
@@ -27,6 +29,7 @@ limits check it); the outputs are the measured positions.
 
 from __future__ import annotations
 
+import struct
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -160,8 +163,12 @@ def track_single(
     drives (semantics of :meth:`~ilc_gym.envs.manipulator_robot.ManipulatorRobot.track`; a stop
     when a measured position leaves the safe range)."""
     p = targets.shape[0]
-    bias = robot._bias(targets, feedforward, substeps)
     loop = DriveLoop([robot], robot.sim.physics_hz)
+    if not loop.flexible and pace is None:
+        return _track_rigid(
+            robot, loop, robot._bias_array(targets, feedforward, substeps), p, substeps
+        )
+    bias = robot._bias(targets, feedforward, substeps)
     get_states, set_control = pybullet.getJointStates, pybullet.setJointMotorControlArray
     step, torque_mode = pybullet.stepSimulation, pybullet.TORQUE_CONTROL
     cid, body, indices = robot.sim.client_id, robot.body, robot.indices
@@ -188,6 +195,112 @@ def track_single(
                 if delay > 0:
                     time.sleep(delay)
     return np.array(rows), None
+
+
+def _track_rigid(
+    robot: Any, loop: DriveLoop, bias: np.ndarray, p: int, substeps: int
+) -> tuple[np.ndarray, SafetyStop | None]:
+    """:func:`track_single` for rigid joints without pacing (``bias`` the (steps, 6) array of
+    :meth:`~ilc_gym.envs.arm6.robot.Arm6Robot._bias_array`): :meth:`DriveLoop.forces`'s
+    floating-point operations, in the same order, written out for the 6 joints with plain
+    floats, so the trial is bit for bit the drive loop's (and the batched world's). Longer
+    than the project's 80 lines on purpose: with the drive loop's list comprehensions the
+    default digital arm's trial took 1.9× its API floor (one ``getJointStates`` and one
+    ``setJointMotorControlArray`` per physics step), written out about 1.15×. Every physics
+    step's positions are kept and the samples taken at the end (no per-step sample test)."""
+    get_states, set_control = pybullet.getJointStates, pybullet.setJointMotorControlArray
+    step, torque_mode = pybullet.stepSimulation, pybullet.TORQUE_CONTROL
+    cid, body, indices = robot.sim.client_id, robot.body, robot.indices
+    # all arguments by position (keywords cost pybullet's parser ~0.4 µs a call); torque mode
+    # reads only the forces, the target positions, velocities and gains are ignored
+    unused = (0.0,) * len(indices)
+    kp0, kp1, kp2, kp3, kp4, kp5 = loop.kp
+    kd0, kd1, kd2, kd3, kd4, kd5 = loop.kd
+    e0, e1, e2, e3, e4, e5 = loop.effort
+    n0, n1, n2, n3, n4, n5 = loop.neg_effort
+    fa, fb, fg, xa, xb, xc = robot.torque_filter  # DriveLoop's fa … xc of every joint
+    lo0, lo1, lo2, lo3, lo4, lo5 = (robot.lower + robot.limit_margin).tolist()
+    hi0, hi1, hi2, hi3, hi4, hi5 = (robot.upper - robot.limit_margin).tolist()
+    (
+        (q0, v0, _, _),
+        (q1, v1, _, _),
+        (q2, v2, _, _),
+        (q3, v3, _, _),
+        (q4, v4, _, _),
+        (q5, v5, _, _),
+    ) = get_states(body, indices, cid)
+    rows: list[tuple[float, ...]] = [(q0, q1, q2, q3, q4, q5)]
+    if not (
+        lo0 < q0 < hi0
+        and lo1 < q1 < hi1
+        and lo2 < q2 < hi2
+        and lo3 < q3 < hi3
+        and lo4 < q4 < hi4
+        and lo5 < q5 < hi5
+    ):
+        return robot._stopped(rows, p, 0)
+    # the drive in the steady state of the command that held the start (DriveLoop.forces)
+    r0, r1, r2, r3, r4, r5 = loop.rest
+    x0 = e0 if (t := r0 - kp0 * q0 - kd0 * v0) > e0 else (n0 if t < n0 else t)
+    x1 = e1 if (t := r1 - kp1 * q1 - kd1 * v1) > e1 else (n1 if t < n1 else t)
+    x2 = e2 if (t := r2 - kp2 * q2 - kd2 * v2) > e2 else (n2 if t < n2 else t)
+    x3 = e3 if (t := r3 - kp3 * q3 - kd3 * v3) > e3 else (n3 if t < n3 else t)
+    x4 = e4 if (t := r4 - kp4 * q4 - kd4 * v4) > e4 else (n4 if t < n4 else t)
+    x5 = e5 if (t := r5 - kp5 * q5 - kd5 * v5) > e5 else (n5 if t < n5 else t)
+    p0, p1, p2, p3, p4, p5 = x0, x1, x2, x3, x4, x5
+    append = rows.append
+    # the bias rows as float tuples straight from the buffer (half the cost of tolist)
+    for b0, b1, b2, b3, b4, b5 in struct.iter_unpack("6d", np.ascontiguousarray(bias, dtype=float)):
+        # per joint: the servo's command c (p the previous one), the drive's mean torque u
+        # and its next state x
+        c = e0 if (t := b0 - kp0 * q0 - kd0 * v0) > e0 else (n0 if t < n0 else t)
+        u0 = fa * x0 + fb * p0 + fg * c
+        x0 = xa * x0 + xb * p0 + xc * c
+        p0 = c
+        c = e1 if (t := b1 - kp1 * q1 - kd1 * v1) > e1 else (n1 if t < n1 else t)
+        u1 = fa * x1 + fb * p1 + fg * c
+        x1 = xa * x1 + xb * p1 + xc * c
+        p1 = c
+        c = e2 if (t := b2 - kp2 * q2 - kd2 * v2) > e2 else (n2 if t < n2 else t)
+        u2 = fa * x2 + fb * p2 + fg * c
+        x2 = xa * x2 + xb * p2 + xc * c
+        p2 = c
+        c = e3 if (t := b3 - kp3 * q3 - kd3 * v3) > e3 else (n3 if t < n3 else t)
+        u3 = fa * x3 + fb * p3 + fg * c
+        x3 = xa * x3 + xb * p3 + xc * c
+        p3 = c
+        c = e4 if (t := b4 - kp4 * q4 - kd4 * v4) > e4 else (n4 if t < n4 else t)
+        u4 = fa * x4 + fb * p4 + fg * c
+        x4 = xa * x4 + xb * p4 + xc * c
+        p4 = c
+        c = e5 if (t := b5 - kp5 * q5 - kd5 * v5) > e5 else (n5 if t < n5 else t)
+        u5 = fa * x5 + fb * p5 + fg * c
+        x5 = xa * x5 + xb * p5 + xc * c
+        p5 = c
+        forces = (u0, u1, u2, u3, u4, u5)
+        set_control(body, indices, torque_mode, unused, unused, forces, unused, unused, cid)
+        step(cid)
+        (
+            (q0, v0, _, _),
+            (q1, v1, _, _),
+            (q2, v2, _, _),
+            (q3, v3, _, _),
+            (q4, v4, _, _),
+            (q5, v5, _, _),
+        ) = get_states(body, indices, cid)
+        append((q0, q1, q2, q3, q4, q5))
+        if not (
+            lo0 < q0 < hi0
+            and lo1 < q1 < hi1
+            and lo2 < q2 < hi2
+            and lo3 < q3 < hi3
+            and lo4 < q4 < hi4
+            and lo5 < q5 < hi5
+        ):
+            n = len(rows) - 1  # the physics step of the stop
+            kept = [*rows[:n:substeps], rows[n]]  # the samples before, then the stop's state
+            return robot._stopped(kept, p, n, mid_interval=n % substeps != 0)
+    return np.array(rows[::substeps]), None
 
 
 def _hold(bias: list[list[float]], n: int, c: int, joints: int, kps, hold, gravity) -> None:

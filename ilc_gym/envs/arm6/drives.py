@@ -212,8 +212,8 @@ def command_path(held: np.ndarray, before: np.ndarray, delay: np.ndarray, h: flo
     return out
 
 
-def digital_bias(robot: Any, held: np.ndarray, ff: np.ndarray) -> list[list[float]]:
-    """The digital drive's state-independent torque per physics step (steps, 6) as lists:
+def digital_bias(robot: Any, held: np.ndarray, ff: np.ndarray) -> np.ndarray:
+    """The digital drive's state-independent torque per physics step (steps, 6):
     Kp·(home + κ·(r_T(n) − home)) + K_v·(r_T(n) − r_T(n − 1))/h + f_T(n) + g(0), with r_T and
     f_T the held command and feedforward delayed by ``robot.delay`` (:func:`command_path`),
     K_v = ``robot.velocity_feedforward`` and r_T = home before the trial."""
@@ -224,7 +224,7 @@ def digital_bias(robot: Any, held: np.ndarray, ff: np.ndarray) -> list[list[floa
     rate = np.diff(r, axis=0, prepend=home[None, :]) / h
     scaled = home + robot.command_scale * (r - home)
     bias = robot.kp * scaled + robot.velocity_feedforward * rate + f + robot.gravity_torque
-    return bias.tolist()
+    return bias
 
 
 def load_flexible(robot: Any) -> None:

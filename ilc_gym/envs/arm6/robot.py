@@ -250,9 +250,15 @@ class Arm6Robot(ManipulatorRobot):
     def _bias(
         self, targets: np.ndarray, feedforward: np.ndarray | None, substeps: int
     ) -> list[list[float]]:
+        """:meth:`_bias_array` as lists (steps of 6 floats)."""
+        return self._bias_array(targets, feedforward, substeps).tolist()
+
+    def _bias_array(
+        self, targets: np.ndarray, feedforward: np.ndarray | None, substeps: int
+    ) -> np.ndarray:
         """Per physics step n < (p − 1)·substeps, the torque part that does not depend on the
-        state: Kp·(home + κ·(r(n − d) − home)) + f(n − d) + g(0), (steps, 6) as lists (the
-        digital drive's: :func:`~ilc_gym.envs.arm6.drives.digital_bias`)."""
+        state: Kp·(home + κ·(r(n − d) − home)) + f(n − d) + g(0), (steps, 6) (the digital
+        drive's: :func:`~ilc_gym.envs.arm6.drives.digital_bias`)."""
         held = np.repeat(targets[:-1], substeps, axis=0)
         steps = held.shape[0]
         ff = (
@@ -268,7 +274,7 @@ class Arm6Robot(ManipulatorRobot):
                 held[:, j] = np.concatenate([np.full(d, self.home[j]), held[: steps - d, j]])
                 ff[:, j] = np.concatenate([np.zeros(d), ff[: steps - d, j]])
         scaled = self.home + self.command_scale * (held - self.home)
-        return (self.kp * scaled + ff + self.gravity_torque).tolist()
+        return self.kp * scaled + ff + self.gravity_torque
 
     def track(self, targets, feedforward, substeps, pace=None) -> TrialResult:
         """One trial (see :meth:`ManipulatorRobot.track`); the servo loop of the module

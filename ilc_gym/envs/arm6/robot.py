@@ -64,6 +64,7 @@ J1–J5 two-inertia harmonic drives (motor side measured and fed back). Both are
 
 from __future__ import annotations
 
+import struct
 import time
 from typing import Any
 
@@ -281,51 +282,64 @@ class Arm6Robot(ManipulatorRobot):
         docstring, written out for the 6 joints with plain floats (the ideal rigid arm; the
         other drives run :func:`~ilc_gym.envs.arm6.drive_loop.track_single`). Longer than the
         project's 80 lines on purpose: the per-step arithmetic is inline, because a function
-        call per joint and physics step would cost as much as the physics step itself."""
+        call per joint and physics step would cost as much as the physics step itself. Every
+        physics step's state is kept (row n: after n steps) and the samples taken at the end."""
         if self.drive_model != "ideal" or self.flexible_joints:
             return track_single(self, targets, feedforward, substeps, pace)
         p = targets.shape[0]
-        bias = self._bias(targets, feedforward, substeps)
+        bias = self._bias_array(targets, feedforward, substeps)
         get_states = pybullet.getJointStates
         set_control = pybullet.setJointMotorControlArray
         step = pybullet.stepSimulation
         torque_mode = pybullet.TORQUE_CONTROL
         cid, body, indices = self.sim.client_id, self.body, self.indices
+        # all arguments by position (keywords cost pybullet's parser ~0.4 µs a call); torque
+        # mode reads only the forces, the target positions, velocities and gains are ignored
+        unused = (0.0,) * len(indices)
         kp0, kp1, kp2, kp3, kp4, kp5 = self.kp.tolist()
         kd0, kd1, kd2, kd3, kd4, kd5 = self.kd.tolist()
         e0, e1, e2, e3, e4, e5 = self.effort.tolist()
         lo0, lo1, lo2, lo3, lo4, lo5 = (self.lower + self.limit_margin).tolist()
         hi0, hi1, hi2, hi3, hi4, hi5 = (self.upper - self.limit_margin).tolist()
-        rows: list[tuple[float, ...]] = []
         start = time.perf_counter()
-        q0 = q1 = q2 = q3 = q4 = q5 = v0 = v1 = v2 = v3 = v4 = v5 = 0.0
-
-        # physics step n = 0 reads the start state (sample 0); every n ≥ 1 first applies the
-        # torques of step n − 1 and advances; sample k is the state after k·substeps steps
-        for n in range(len(bias) + 1):
-            if n:
-                b0, b1, b2, b3, b4, b5 = bias[n - 1]
-                t0 = b0 - kp0 * q0 - kd0 * v0
-                t1 = b1 - kp1 * q1 - kd1 * v1
-                t2 = b2 - kp2 * q2 - kd2 * v2
-                t3 = b3 - kp3 * q3 - kd3 * v3
-                t4 = b4 - kp4 * q4 - kd4 * v4
-                t5 = b5 - kp5 * q5 - kd5 * v5
-                set_control(
-                    body,
-                    indices,
-                    torque_mode,
-                    forces=(
-                        e0 if t0 > e0 else (-e0 if t0 < -e0 else t0),
-                        e1 if t1 > e1 else (-e1 if t1 < -e1 else t1),
-                        e2 if t2 > e2 else (-e2 if t2 < -e2 else t2),
-                        e3 if t3 > e3 else (-e3 if t3 < -e3 else t3),
-                        e4 if t4 > e4 else (-e4 if t4 < -e4 else t4),
-                        e5 if t5 > e5 else (-e5 if t5 < -e5 else t5),
-                    ),
-                    physicsClientId=cid,
-                )
-                step(physicsClientId=cid)
+        (
+            (q0, v0, _, _),
+            (q1, v1, _, _),
+            (q2, v2, _, _),
+            (q3, v3, _, _),
+            (q4, v4, _, _),
+            (q5, v5, _, _),
+        ) = get_states(body, indices, cid)
+        rows: list[tuple[float, ...]] = [(q0, q1, q2, q3, q4, q5)]
+        if not (
+            lo0 < q0 < hi0
+            and lo1 < q1 < hi1
+            and lo2 < q2 < hi2
+            and lo3 < q3 < hi3
+            and lo4 < q4 < hi4
+            and lo5 < q5 < hi5
+        ):
+            return self._stopped(rows, p, 0)
+        append = rows.append
+        # the bias rows as float tuples straight from the buffer (half the cost of tolist)
+        steps = struct.iter_unpack("6d", np.ascontiguousarray(bias, dtype=float))
+        for n, (b0, b1, b2, b3, b4, b5) in enumerate(steps, 1):
+            t0 = b0 - kp0 * q0 - kd0 * v0
+            t1 = b1 - kp1 * q1 - kd1 * v1
+            t2 = b2 - kp2 * q2 - kd2 * v2
+            t3 = b3 - kp3 * q3 - kd3 * v3
+            t4 = b4 - kp4 * q4 - kd4 * v4
+            t5 = b5 - kp5 * q5 - kd5 * v5
+            forces = (
+                e0 if t0 > e0 else (-e0 if t0 < -e0 else t0),
+                e1 if t1 > e1 else (-e1 if t1 < -e1 else t1),
+                e2 if t2 > e2 else (-e2 if t2 < -e2 else t2),
+                e3 if t3 > e3 else (-e3 if t3 < -e3 else t3),
+                e4 if t4 > e4 else (-e4 if t4 < -e4 else t4),
+                e5 if t5 > e5 else (-e5 if t5 < -e5 else t5),
+            )
+            set_control(body, indices, torque_mode, unused, unused, forces, unused, unused, cid)
+            step(cid)
             (
                 (q0, v0, _, _),
                 (q1, v1, _, _),
@@ -333,8 +347,8 @@ class Arm6Robot(ManipulatorRobot):
                 (q3, v3, _, _),
                 (q4, v4, _, _),
                 (q5, v5, _, _),
-            ) = get_states(body, indices, physicsClientId=cid)
-            sample = n % substeps == 0
+            ) = get_states(body, indices, cid)
+            append((q0, q1, q2, q3, q4, q5))
             if not (
                 lo0 < q0 < hi0
                 and lo1 < q1 < hi1
@@ -342,13 +356,11 @@ class Arm6Robot(ManipulatorRobot):
                 and lo3 < q3 < hi3
                 and lo4 < q4 < hi4
                 and lo5 < q5 < hi5
-            ):
-                rows.append((q0, q1, q2, q3, q4, q5))  # a sample, or the state at the stop
-                return self._stopped(rows, p, n, mid_interval=not sample)
-            if sample:
-                rows.append((q0, q1, q2, q3, q4, q5))
-                if pace is not None and n:
-                    delay = start + n // substeps * pace - time.perf_counter()
-                    if delay > 0:
-                        time.sleep(delay)
-        return np.array(rows), None
+            ):  # the samples before, then the state at the stop
+                kept = [*rows[:n:substeps], rows[n]]
+                return self._stopped(kept, p, n, mid_interval=n % substeps != 0)
+            if pace is not None and n % substeps == 0:
+                delay = start + n // substeps * pace - time.perf_counter()
+                if delay > 0:
+                    time.sleep(delay)
+        return np.array(rows[::substeps]), None

@@ -40,7 +40,7 @@ import pybullet
 from ilc_gym.envs.batched_world import ReplicaStops
 from ilc_gym.envs.manipulator_robot import SafetyStop
 
-__all__ = ["DriveLoop", "track_batched", "track_single"]
+__all__ = ["DriveLoop", "rows_at_stop", "sampled_positions", "track_batched", "track_single"]
 
 
 class DriveLoop:
@@ -197,6 +197,22 @@ def track_single(
     return np.array(rows), None
 
 
+def sampled_positions(flat: list[float], substeps: int) -> np.ndarray:
+    """The samples (every ``substeps``-th row) of a trial's positions kept flat, 6 per physics
+    step (a flat list converts to an array in a third of the time of a list of rows)."""
+    every = np.fromiter(flat, float, len(flat)).reshape(-1, 6)
+    return every if substeps == 1 else every[::substeps].copy()
+
+
+def rows_at_stop(flat: list[float], n: int, substeps: int) -> list[tuple[float, ...]]:
+    """The rows :meth:`~ilc_gym.envs.manipulator_robot.ManipulatorRobot._stopped` takes for a
+    stop after physics step ``n``, from the positions kept flat (6 per step): the samples
+    before, then the state at the stop."""
+    rows = [tuple(flat[6 * k : 6 * k + 6]) for k in range(0, n, substeps)]
+    rows.append(tuple(flat[6 * n : 6 * n + 6]))
+    return rows
+
+
 def _track_rigid(
     robot: Any, loop: DriveLoop, bias: np.ndarray, p: int, substeps: int
 ) -> tuple[np.ndarray, SafetyStop | None]:
@@ -229,7 +245,7 @@ def _track_rigid(
         (q4, v4, _, _),
         (q5, v5, _, _),
     ) = get_states(body, indices, cid)
-    rows: list[tuple[float, ...]] = [(q0, q1, q2, q3, q4, q5)]
+    flat = [q0, q1, q2, q3, q4, q5]  # every physics step's positions
     if not (
         lo0 < q0 < hi0
         and lo1 < q1 < hi1
@@ -238,7 +254,7 @@ def _track_rigid(
         and lo4 < q4 < hi4
         and lo5 < q5 < hi5
     ):
-        return robot._stopped(rows, p, 0)
+        return robot._stopped(rows_at_stop(flat, 0, substeps), p, 0)
     # the drive in the steady state of the command that held the start (DriveLoop.forces)
     r0, r1, r2, r3, r4, r5 = loop.rest
     x0 = e0 if (t := r0 - kp0 * q0 - kd0 * v0) > e0 else (n0 if t < n0 else t)
@@ -248,7 +264,7 @@ def _track_rigid(
     x4 = e4 if (t := r4 - kp4 * q4 - kd4 * v4) > e4 else (n4 if t < n4 else t)
     x5 = e5 if (t := r5 - kp5 * q5 - kd5 * v5) > e5 else (n5 if t < n5 else t)
     p0, p1, p2, p3, p4, p5 = x0, x1, x2, x3, x4, x5
-    append = rows.append
+    extend = flat.extend
     # the bias rows as float tuples straight from the buffer (half the cost of tolist)
     for b0, b1, b2, b3, b4, b5 in struct.iter_unpack("6d", np.ascontiguousarray(bias, dtype=float)):
         # per joint: the servo's command c (p the previous one), the drive's mean torque u
@@ -288,7 +304,7 @@ def _track_rigid(
             (q4, v4, _, _),
             (q5, v5, _, _),
         ) = get_states(body, indices, cid)
-        append((q0, q1, q2, q3, q4, q5))
+        extend((q0, q1, q2, q3, q4, q5))
         if not (
             lo0 < q0 < hi0
             and lo1 < q1 < hi1
@@ -297,10 +313,10 @@ def _track_rigid(
             and lo4 < q4 < hi4
             and lo5 < q5 < hi5
         ):
-            n = len(rows) - 1  # the physics step of the stop
-            kept = [*rows[:n:substeps], rows[n]]  # the samples before, then the stop's state
-            return robot._stopped(kept, p, n, mid_interval=n % substeps != 0)
-    return np.array(rows[::substeps]), None
+            n = len(flat) // 6 - 1  # the physics step of the stop
+            rows = rows_at_stop(flat, n, substeps)
+            return robot._stopped(rows, p, n, mid_interval=n % substeps != 0)
+    return sampled_positions(flat, substeps), None
 
 
 def _hold(bias: list[list[float]], n: int, c: int, joints: int, kps, hold, gravity) -> None:

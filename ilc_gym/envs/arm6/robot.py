@@ -72,7 +72,7 @@ import numpy as np
 import pybullet
 
 from ilc_gym.envs.arm6 import drives
-from ilc_gym.envs.arm6.drive_loop import track_single
+from ilc_gym.envs.arm6.drive_loop import rows_at_stop, sampled_positions, track_single
 from ilc_gym.envs.bullet_sim import BulletSim
 from ilc_gym.envs.manipulator_robot import ManipulatorRobot, TrialResult
 from ilc_gym.papers.paper_002 import EQ_21
@@ -283,7 +283,7 @@ class Arm6Robot(ManipulatorRobot):
         other drives run :func:`~ilc_gym.envs.arm6.drive_loop.track_single`). Longer than the
         project's 80 lines on purpose: the per-step arithmetic is inline, because a function
         call per joint and physics step would cost as much as the physics step itself. Every
-        physics step's state is kept (row n: after n steps) and the samples taken at the end."""
+        physics step's positions are kept and the samples taken at the end."""
         if self.drive_model != "ideal" or self.flexible_joints:
             return track_single(self, targets, feedforward, substeps, pace)
         p = targets.shape[0]
@@ -310,7 +310,7 @@ class Arm6Robot(ManipulatorRobot):
             (q4, v4, _, _),
             (q5, v5, _, _),
         ) = get_states(body, indices, cid)
-        rows: list[tuple[float, ...]] = [(q0, q1, q2, q3, q4, q5)]
+        flat = [q0, q1, q2, q3, q4, q5]  # every physics step's positions
         if not (
             lo0 < q0 < hi0
             and lo1 < q1 < hi1
@@ -319,8 +319,8 @@ class Arm6Robot(ManipulatorRobot):
             and lo4 < q4 < hi4
             and lo5 < q5 < hi5
         ):
-            return self._stopped(rows, p, 0)
-        append = rows.append
+            return self._stopped(rows_at_stop(flat, 0, substeps), p, 0)
+        extend = flat.extend
         # the bias rows as float tuples straight from the buffer (half the cost of tolist)
         steps = struct.iter_unpack("6d", np.ascontiguousarray(bias, dtype=float))
         for n, (b0, b1, b2, b3, b4, b5) in enumerate(steps, 1):
@@ -348,7 +348,7 @@ class Arm6Robot(ManipulatorRobot):
                 (q4, v4, _, _),
                 (q5, v5, _, _),
             ) = get_states(body, indices, cid)
-            append((q0, q1, q2, q3, q4, q5))
+            extend((q0, q1, q2, q3, q4, q5))
             if not (
                 lo0 < q0 < hi0
                 and lo1 < q1 < hi1
@@ -356,11 +356,11 @@ class Arm6Robot(ManipulatorRobot):
                 and lo3 < q3 < hi3
                 and lo4 < q4 < hi4
                 and lo5 < q5 < hi5
-            ):  # the samples before, then the state at the stop
-                kept = [*rows[:n:substeps], rows[n]]
-                return self._stopped(kept, p, n, mid_interval=n % substeps != 0)
+            ):
+                rows = rows_at_stop(flat, n, substeps)
+                return self._stopped(rows, p, n, mid_interval=n % substeps != 0)
             if pace is not None and n % substeps == 0:
                 delay = start + n // substeps * pace - time.perf_counter()
                 if delay > 0:
                     time.sleep(delay)
-        return np.array(rows[::substeps]), None
+        return sampled_positions(flat, substeps), None

@@ -94,6 +94,8 @@ class DriveLoop:
         """The link torques of one physics step from state ``states`` (``getJointStates``)
         and the step's state-independent torques ``b_row``; advances the drive and motor
         states (module docstring's equations)."""
+        if not self.flexible and self.x is not None:
+            return self._rigid_forces(states, b_row)
         if self.flexible:
             pos = [
                 th if f else s[0] for th, f, s in zip(self.theta, self.flex, states, strict=True)
@@ -151,6 +153,37 @@ class DriveLoop:
         ]
         return springs
 
+    def _rigid_forces(self, states: Sequence[tuple], b_row: Sequence[float]) -> list[float]:
+        """:meth:`forces` of rigid joints after the first step, in one pass over the joints
+        (the same operations in the same order as the comprehensions of :meth:`forces`)."""
+        torques: list[float] = []
+        states_x: list[float] = []
+        commands: list[float] = []
+        add_torque, add_x, add_command = torques.append, states_x.append, commands.append
+        for (q, v, _, _), b, kp, kd, e, ne, fa, fb, fg, xa, xb, xc, x, p in zip(
+            states,
+            b_row,
+            self.kp,
+            self.kd,
+            self.effort,
+            self.neg_effort,
+            self.fa,
+            self.fb,
+            self.fg,
+            self.xa,
+            self.xb,
+            self.xc,
+            self.x,
+            self.c_prev,
+            strict=True,
+        ):
+            c = e if (t := b - kp * q - kd * v) > e else (ne if t < ne else t)
+            add_torque(fa * x + fb * p + fg * c)
+            add_x(xa * x + xb * p + xc * c)
+            add_command(c)
+        self.x, self.c_prev = states_x, commands
+        return torques
+
 
 def track_single(
     robot: Any,
@@ -185,7 +218,7 @@ def track_single(
             states = get_states(body, indices, physicsClientId=cid)
         measured = loop.measured(states)
         sample = n % substeps == 0
-        if not all(lo < m < hi for m, lo, hi in zip(measured, lows, highs, strict=True)):
+        if not _inside(measured, lows, highs):
             rows.append(measured)  # a sample, or the state at the stop
             return robot._stopped(rows, p, n, mid_interval=not sample)
         if sample:
@@ -319,6 +352,15 @@ def _track_rigid(
     return sampled_positions(flat, substeps), None
 
 
+def _inside(measured: list[float], lows: list[float], highs: list[float]) -> bool:
+    """Whether every measured position is inside its safe range (a plain loop: a generator in
+    ``all`` costs twice as much per joint)."""
+    for m, lo, hi in zip(measured, lows, highs, strict=True):
+        if not lo < m < hi:
+            return False
+    return True
+
+
 def _hold(bias: list[list[float]], n: int, c: int, joints: int, kps, hold, gravity) -> None:
     """From physics step n on, replica c's servo holds its stop position: b = Kp·q_s + g(0)."""
     own = slice(c * joints, (c + 1) * joints)
@@ -353,7 +395,7 @@ def track_batched(
     measured = loop.measured(states)
     rows.append(measured)
     for n in range(1, total + 1):
-        if not all(lo < m < hi for m, lo, hi in zip(measured, lows, highs, strict=True)):
+        if not _inside(measured, lows, highs):
             book.stop_outside([(m,) for m in measured], n - 1, (n - 1) % substeps == 0)
             if len(stopped) == n_copies:
                 break
@@ -372,6 +414,6 @@ def track_batched(
         if n % substeps == 0:
             rows.append(measured)
     else:  # the last sample's state
-        if not all(lo < m < hi for m, lo, hi in zip(measured, lows, highs, strict=True)):
+        if not _inside(measured, lows, highs):
             book.stop_outside([(m,) for m in measured], total, True)
     return book.results(p, list(robots))

@@ -255,7 +255,7 @@ def _track_rigid(
     floats, so the trial is bit for bit the drive loop's (and the batched world's). Longer
     than the project's 80 lines on purpose: with the drive loop's list comprehensions the
     default digital arm's trial took 1.9× its API floor (one ``getJointStates`` and one
-    ``setJointMotorControlArray`` per physics step), written out about 1.15×. Every physics
+    ``setJointMotorControlArray`` per physics step), written out 1.1–1.27×. Every physics
     step's positions are kept and the samples taken at the end (no per-step sample test)."""
     get_states, set_control = pybullet.getJointStates, pybullet.setJointMotorControlArray
     step, torque_mode = pybullet.stepSimulation, pybullet.TORQUE_CONTROL

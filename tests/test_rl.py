@@ -517,10 +517,18 @@ def test_policy_agent_replays_the_schedule_env_and_runs_in_compare(tmp_path):
     env.close()
 
 
-@pytest.mark.parametrize("name", ["linear-ppo", "scara-ppo"])
+SHIPPED_LAWS = {
+    "linear-ppo": "phase-lead",
+    "scara-ppo": "phase-lead",
+    "arm6-ppo": "unit-gain-d-type",
+}
+"""The catalogue law each shipped policy's residual map scales."""
+
+
+@pytest.mark.parametrize("name", list(SHIPPED_LAWS))
 def test_shipped_models_load_run_and_their_summary_holds_the_claim(name):
     """``models/<name>`` loads as an agent and runs trials on its base env; its evaluation
-    summary records the zero row equal to phase-lead's and the learned score."""
+    summary records the zero row equal to its law's, the theory row and the comparisons."""
     folder = MODELS / name
     assert sum(p.stat().st_size for p in folder.rglob("*") if p.is_file()) < 1_000_000
     agent = PolicyAgent(folder)
@@ -530,5 +538,10 @@ def test_shipped_models_load_run_and_their_summary_holds_the_claim(name):
     assert history.rms[-1] < history.rms[0] and len(agent.gains) == 2  # 3 trials, 2 updates
     summary = json.loads((folder / "summary.json").read_text())
     rows = {row["method"]: row for row in summary["summary"]}
-    assert rows["zero"]["score_mean"] == rows["phase-lead"]["score_mean"]
-    assert {"learned", "random", "wavelet-tuning", "unit-gain-d-type"} <= set(rows)
+    assert rows["zero"]["score_mean"] == rows[SHIPPED_LAWS[name]]["score_mean"]
+    assert {"learned", "random", "theory", "wavelet-tuning", "unit-gain-d-type"} <= set(rows)
+    comparisons = summary["comparisons"]
+    best = comparisons["learned_minus_best_fixed"]
+    assert best["diff"] == pytest.approx(
+        rows["learned"]["score_mean"] - rows[comparisons["best_fixed"]]["score_mean"]
+    )

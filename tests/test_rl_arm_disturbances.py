@@ -144,3 +144,30 @@ def test_at_a_disturbance_floor_the_correlation_is_minus_half_the_gain(gain):
             values.append(error_correlation(new, e)[0])
         e = new
     assert np.mean(values) == pytest.approx(-gain / 2.0, abs=0.02)
+
+
+def test_the_arm_policy_runs_in_compare_and_is_ranked_only_where_it_fits(capsys, tmp_path):
+    """``rl:arm6-ppo`` is an agent of ``compare`` on the arm; a bench plan keeps it for an arm
+    task at paper 002's set-up and marks it not applicable to a one-joint task."""
+    from cli_helpers import run_cli
+
+    from ilc_gym.bench import run as bench_run
+    from ilc_gym.bench.suite import load_suite
+
+    argv = ["compare", "--env", "ILCArm6-v0", "--agents", "unit-gain-d-type,rl:arm6-ppo"]
+    code, out, err = run_cli(
+        [*argv, "--trials", "2", "--seeds", "1", "--out", str(tmp_path / "c")], capsys
+    )
+    assert code == 0, err
+    assert "rl:arm6-ppo" in out
+    suite = tmp_path / "s.toml"
+    suite.write_text(
+        'suite = "t"\nsuite_version = "1"\nseeds = [0]\n'
+        '[[tasks]]\nname = "arm"\nenv = "ILCArm6-v0"\ntrials = 2\n'
+        "[tasks.conditions]\nnominal = {}\n"
+        '[[tasks]]\nname = "tt3000"\nenv = "ILCLinear-v0"\nenv_kwargs = { plant = "tt3000" }\n'
+        "trials = 2\n[tasks.conditions]\nnominal = {}\n"
+    )
+    planned = bench_run.plan(load_suite(suite), ["unit-gain-d-type", "rl:arm6-ppo"])
+    assert ("rl:arm6-ppo", "arm") not in planned.not_applicable
+    assert "trained on trials of 1000 samples" in planned.not_applicable[("rl:arm6-ppo", "tt3000")]

@@ -75,3 +75,34 @@ def test_a_rebuild_says_whether_it_is_the_shipped_policy(tmp_path):
     other = compare_training(folder("other", "cd" * 32, torch="2.14.0"), shipped)
     assert "a DIFFERENT policy" in other and "'torch': ('2.13.0+cpu', '2.14.0')" in other
     assert "no trained policy" in compare_training(str(tmp_path / "missing"), shipped)
+
+
+def test_a_run_can_start_from_a_trained_policy(tmp_path, capsys):
+    """``init_policy``: the new model starts with the source's weights (with a learning rate of
+    0 they stay exactly those), ``config.json`` names the source and its digest; a policy of
+    other spaces is refused before training, as a usage error."""
+    from cli_helpers import run_cli, usage_error
+
+    shipped = json.loads((shipped_dir() / "linear-ppo" / "train.json").read_text())
+    result = train(
+        "ILCLinearSchedule-v0",
+        out=tmp_path / "warm",
+        timesteps=64,
+        seed=1,
+        checkpoint_every=10_000,
+        env_kwargs={"trials": 4},
+        algo_kwargs={"n_steps": 32, "batch_size": 16, "learning_rate": 0.0},
+        progress=False,
+        tensorboard=False,
+        init_policy="linear-ppo",
+    )
+    assert result.policy_sha256 == shipped["policy_sha256"]
+    config = json.loads((tmp_path / "warm" / "config.json").read_text())
+    assert config["init_policy"] == {
+        "spec": "linear-ppo",
+        "policy_sha256": shipped["policy_sha256"],
+    }
+    argv = ["train", "--env", "ILCArm6Schedule-v0", "--init-policy", "linear-ppo"]
+    last = usage_error(*run_cli([*argv, "--out", str(tmp_path / "arm")], capsys), "train")
+    assert last.startswith("ilc-gym train: error: --init-policy: linear-ppo: its observation_space")
+    assert "is not the env's Box(-10.0, 10.0, (79,), float32)" in last

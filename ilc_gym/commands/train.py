@@ -112,6 +112,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_repeatable(
         parser, "--algo-kw", "stable-baselines3 hyperparameter (a Python literal), e.g. n_steps=512"
     )
+    parser.add_argument(
+        "--init-policy",
+        metavar="MODEL",
+        help="start from this trained policy's weights (a shipped name, e.g. linear-ppo, or a "
+        "training folder; its spaces must be the env's)",
+    )
     parser.add_argument("--no-tensorboard", action="store_true", help="no TensorBoard logs")
     parser.set_defaults(func=run, command_parser=parser)
 
@@ -202,6 +208,12 @@ def _train(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Path)
     if args.batched and (problem := batch_problem(probe)) is not None:
         probe.close()
         parser.error(f"--batched: {problem}")
+    if args.init_policy is not None:
+        try:
+            training.initial_policy(args.init_policy, probe)
+        except (FileNotFoundError, ValueError) as exc:
+            probe.close()
+            parser.error(f"--init-policy: {exc}")
     try:  # the algorithm checks its hyperparameters (SB3 asserts): build it once on the probe
         training.ALGORITHMS[args.algo](
             "MlpPolicy", probe, device="cpu", **training.algo_kwargs_for(args.algo, algo_kwargs)
@@ -230,6 +242,7 @@ def _train(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Path)
         device=args.device,
         eval_every=args.eval_every,
         eval_episodes=args.eval_episodes,
+        init_policy=args.init_policy,
     )
     how = "one batch" if training.load_config(out)["batched"] else "separate envs"
     print(f"{result.timesteps} steps in {result.seconds:.1f} s ({how})")

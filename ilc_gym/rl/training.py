@@ -54,6 +54,7 @@ __all__ = [
     "load_config",
     "load_model",
     "make_vec_env",
+    "initial_policy",
     "resolve_model",
     "train",
 ]
@@ -284,6 +285,32 @@ def _fit(
                 venv.close()
 
 
+def initial_policy(spec: str | Path, spaces: Any) -> BaseAlgorithm:
+    """The model whose policy weights a run starts from (``init_policy``): a model spec
+    (:func:`resolve_model`: a shipped name or a training folder) whose observation and action
+    spaces equal ``spaces``' (an env or a VecEnv); ``ValueError`` when they do not."""
+    model = load_model(resolve_model(spec)[0])
+    for name in ("observation_space", "action_space"):
+        theirs, ours = getattr(model, name), getattr(spaces, name)
+        if theirs != ours:
+            raise ValueError(f"{spec}: its {name} {theirs} is not the env's {ours}")
+    return model
+
+
+def _warm_started(build: Any, source: BaseAlgorithm | None) -> Any:
+    """``build`` with the new model's policy weights (and exploration std) replaced by
+    ``source``'s; the optimizer starts afresh."""
+    if source is None:
+        return build
+
+    def make() -> BaseAlgorithm:
+        model = build()
+        model.policy.load_state_dict(source.policy.state_dict())
+        return model
+
+    return make
+
+
 def train(
     env_id: str = "ILCLinearSchedule-v0",
     *,
@@ -303,6 +330,7 @@ def train(
     device: str = "cpu",
     eval_every: int | None = None,
     eval_episodes: int = 5,
+    init_policy: str | Path | None = None,
 ) -> TrainResult:
     """Train ``algo`` (``"ppo"``/``"sac"``) on ``env_id`` (a schedule env, or any Box-action
     env) for ``timesteps`` steps (trials, summed over the ``n_envs`` copies; copy i is seeded
@@ -316,6 +344,8 @@ def train(
     ``torch_threads`` to 1 (tiny networks; None leaves torch's); ``device`` to ``"cpu"`` (a
     64-64 MLP gains nothing on a GPU; ``"cuda"``, ``"auto"``). ``eval_every`` /
     ``eval_episodes``: an evaluation that keeps ``best_model.zip`` (:func:`_callbacks`).
+    ``init_policy``: start from that trained policy's weights (:func:`initial_policy`; e.g. a
+    robot family fine-tuned from the linear family's policy), recorded in ``config.json``.
 
     Ctrl-C stops training, keeps the checkpoints and records the interruption in
     ``train.json`` (no ``model.zip``). Without a batch, ``n_envs > 1`` starts workers by
@@ -337,7 +367,10 @@ def train(
     venv = make_vec_env(
         env_id, n_envs, seed, env_kwargs, monitor_file=out / "monitor.csv", batched=batched
     )
+    source = None if init_policy is None else initial_policy(init_policy, venv)
     config = dict(env_id=env_id, env_kwargs=env_kwargs, algo=algo, algo_kwargs=algo_kwargs)
+    if source is not None:
+        config["init_policy"] = {"spec": str(init_policy), "policy_sha256": policy_digest(source)}
     config.update(
         seed=seed, n_envs=n_envs, batched=isinstance(venv.unwrapped, BatchedScheduleVecEnv)
     )
@@ -350,7 +383,7 @@ def train(
     tb = str(out / "tb") if tensorboard else None
     model_kwargs = dict(seed=seed, verbose=verbose, device=device, tensorboard_log=tb)
     model, interrupted, final = _fit(
-        partial(cls, "MlpPolicy", venv, **model_kwargs, **algo_kwargs),
+        _warm_started(partial(cls, "MlpPolicy", venv, **model_kwargs, **algo_kwargs), source),
         (venv, eval_env),
         (callbacks, saver),
         timesteps,

@@ -131,7 +131,7 @@ def test_the_documented_commands_run_from_an_empty_folder(installed):
         work,
         env,
     ).split()
-    assert Path(where[0]).is_relative_to(bin_dir.parent) and where[1] == "5"
+    assert Path(where[0]).is_relative_to(bin_dir.parent) and where[1] == "6"
     out = _run([cli, "compare", "--trials", "3", "--seeds", "1", "--no-progress"], work, env)
     assert "ILCScara-v0: 3 trials x 1 seeds" in out and "model-free" in out
     out = _run(

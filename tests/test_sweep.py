@@ -87,7 +87,8 @@ def error_of(capsys, *argv: str) -> str:
         (
             'env = "ILCLinear-v0"',
             'env = "ILCLinaer-v0"',
-            "unknown env 'ILCLinaer-v0'; ilc-gym envs: ILCArm6-v0, ILCLinear-v0, ",
+            "unknown env 'ILCLinaer-v0'; ilc-gym envs: ILCArm6-v0, ILCArm6Schedule-v0, "
+            "ILCLinear-v0, ",
         ),
         (
             'plant = "tt3000"',

@@ -9,6 +9,8 @@ agent names with the catalogue (:mod:`ilc_gym.rl.policy_agent`).
 """
 
 from ilc_gym.metrics import campaign_levels, campaign_score
+from ilc_gym.rl.arm_family import Arm6Family
+from ilc_gym.rl.families import default_family
 from ilc_gym.rl.features import band_energy_shares, error_features
 from ilc_gym.rl.policy_agent import PolicyAgent, load_policy
 from ilc_gym.rl.schedule_env import (
@@ -22,13 +24,13 @@ from ilc_gym.rl.variations import (
     LinearTT3000Family,
     ScaraFamily,
     Variation,
-    default_family,
     held_out,
     perturbed_tt3000,
 )
 
 __all__ = [
     "SCHEDULED_LAWS",
+    "Arm6Family",
     "ILCArm6ScheduleEnv",
     "ILCLinearScheduleEnv",
     "ILCScaraScheduleEnv",

@@ -18,6 +18,7 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
 from ilc_gym.agents.task import Task, task_from_env
+from ilc_gym.rl.families import default_family
 from ilc_gym.rl.features import OBS_BOUND, check_level, error_features
 from ilc_gym.rl.schedule_map import (
     ACTION_MAPS,
@@ -32,7 +33,7 @@ from ilc_gym.rl.schedule_map import (
     check_law,
     residual_law,
 )
-from ilc_gym.rl.variations import Variation, VariationFamily, default_family
+from ilc_gym.rl.variations import Variation, VariationFamily
 from ilc_gym.validation import options as check_options
 
 __all__ = [
@@ -151,7 +152,7 @@ class ScheduleEnv(gym.Env):
     - ``base_env``: the trial-contract env id (default ``"ILCLinear-v0"``); ``base_kwargs``:
       its fixed keyword arguments.
     - ``variations``: ``"default"`` (the base env's built-in family, see
-      :func:`ilc_gym.rl.variations.default_family`; none for unknown ids), ``None`` (no
+      :func:`ilc_gym.rl.families.default_family`; none for unknown ids), ``None`` (no
       randomization) or a family object; ``split``: ``"train"`` or ``"test"`` (held-out
       references).
     - ``law``: ``"phase-lead"`` (default), ``"d-type"``, ``"approx-d-type"`` or

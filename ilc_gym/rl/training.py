@@ -51,10 +51,10 @@ __all__ = [
     "DEFAULT_ALGO_KWARGS",
     "TrainResult",
     "algo_kwargs_for",
+    "initial_policy",
     "load_config",
     "load_model",
     "make_vec_env",
-    "initial_policy",
     "resolve_model",
     "train",
 ]

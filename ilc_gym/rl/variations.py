@@ -55,7 +55,6 @@ __all__ = [
     "ScaraFamily",
     "Variation",
     "VariationFamily",
-    "default_family",
     "held_out",
     "perturbed_tt3000",
 ]
@@ -513,19 +512,6 @@ class ScaraFamily(_TaskFamily):
                 **description,
             },
         )
-
-
-_DEFAULT_FAMILIES = {"ILCLinear-v0": LinearTT3000Family, "ILCScara-v0": ScaraFamily}
-
-
-def default_family(base_env: str) -> VariationFamily | None:
-    """The built-in family of ``base_env`` (None: the env id has none, no randomization)."""
-    if base_env == "ILCArm6-v0":  # its own module, which builds on this one
-        from ilc_gym.rl.arm_family import Arm6Family
-
-        return Arm6Family()
-    factory = _DEFAULT_FAMILIES.get(base_env)
-    return factory() if factory is not None else None
 
 
 def held_out(family: VariationFamily, count: int, seed: int = 0) -> list[Variation]:

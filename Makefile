@@ -40,9 +40,10 @@ POLICIES := linear-ppo scara-ppo arm6-ppo
 models: $(STAMP)
 	$(BIN)/ilc-gym train --env ILCLinearSchedule-v0 --timesteps 150000 --n-envs 1 --seed 0 \
 		--checkpoint-every 10000 --out results/models/linear-ppo --force --no-tensorboard --no-progress
-	$(BIN)/ilc-gym train --env ILCScaraSchedule-v0 --timesteps 30000 --n-envs 1 --seed 0 \
-		--checkpoint-every 5000 --out results/models/scara-ppo --force --no-tensorboard --no-progress
-	$(BIN)/ilc-gym train --env ILCArm6Schedule-v0 --timesteps 30000 --n-envs 1 --seed 0 \
+	$(BIN)/ilc-gym train --env ILCScaraSchedule-v0 --timesteps 90000 --n-envs 1 --seed 0 \
+		--checkpoint-every 10000 --out results/models/scara-ppo --force --no-tensorboard --no-progress
+	$(BIN)/ilc-gym train --env ILCArm6Schedule-v0 --timesteps 40000 --n-envs 1 --seed 0 \
+		--algo-kw gamma=0.9 --algo-kw gae_lambda=0.9 \
 		--checkpoint-every 5000 --out results/models/arm6-ppo --force --no-tensorboard --no-progress
 	for m in $(POLICIES); do \
 		$(BIN)/python -m ilc_gym.rl.digest results/models/$$m $(SHIPPED)/$$m && \

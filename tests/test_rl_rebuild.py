@@ -106,3 +106,46 @@ def test_a_run_can_start_from_a_trained_policy(tmp_path, capsys):
     last = usage_error(*run_cli([*argv, "--out", str(tmp_path / "arm")], capsys), "train")
     assert last.startswith("ilc-gym train: error: --init-policy: linear-ppo: its observation_space")
     assert "is not the env's Box(-10.0, 10.0, (79,), float32)" in last
+
+
+def _make_models_trainings():
+    """The ``ilc-gym train`` command lines of the Makefile's ``models`` recipe, as argv lists."""
+    import shlex
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "Makefile").read_text()
+    recipe = text.split("\nmodels:", 1)[1].split("\n\n", 1)[0].replace("\\\n", " ")
+    commands = []
+    for line in recipe.splitlines():
+        words = shlex.split(line)
+        if words[:2] == ["$(BIN)/ilc-gym", "train"]:
+            commands.append(words[1:])
+    return commands
+
+
+def test_make_models_trains_each_shipped_policy_with_its_recorded_configuration():
+    """``make models`` rebuilds what is shipped: its train commands are, argument by argument,
+    the configurations the shipped policies' ``config.json`` recorded, one per shipped policy."""
+    from pathlib import Path
+
+    from ilc_gym.cli import build_parser
+    from ilc_gym.commands._args import parse_assignments
+    from ilc_gym.commands.train import resolve_hyperparams
+    from ilc_gym.rl.training import algo_kwargs_for
+
+    trained = {}
+    for argv in _make_models_trainings():
+        args = build_parser().parse_args(argv)
+        trained[Path(args.out).name] = {
+            "env_id": args.env,
+            "env_kwargs": parse_assignments(args.env_kw, "--env-kw"),
+            "algo": args.algo,
+            "algo_kwargs": algo_kwargs_for(args.algo, resolve_hyperparams(args)),
+            "seed": args.seed,
+            "n_envs": args.n_envs,
+            "timesteps": args.timesteps,
+        }
+    assert sorted(trained) == shipped_models()
+    for name, expected in trained.items():
+        config = json.loads((shipped_dir() / name / "config.json").read_text())
+        assert {key: config[key] for key in expected} == expected, name

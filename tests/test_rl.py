@@ -528,7 +528,8 @@ SHIPPED_LAWS = {
 @pytest.mark.parametrize("name", list(SHIPPED_LAWS))
 def test_shipped_models_load_run_and_their_summary_holds_the_claim(name):
     """``models/<name>`` loads as an agent and runs trials on its base env; its evaluation
-    summary records the zero row equal to its law's, the theory row and the comparisons."""
+    summary records the zero row equal to its law's, the theory row and the comparisons, and
+    the learned schedule more than two SEs above the best fixed law."""
     folder = MODELS / name
     assert sum(p.stat().st_size for p in folder.rglob("*") if p.is_file()) < 1_000_000
     agent = PolicyAgent(folder)
@@ -545,3 +546,6 @@ def test_shipped_models_load_run_and_their_summary_holds_the_claim(name):
     assert best["diff"] == pytest.approx(
         rows["learned"]["score_mean"] - rows[comparisons["best_fixed"]]["score_mean"]
     )
+    # issue 27's acceptance, on each family's held-out set: more than twice its SE above the
+    # best fixed law
+    assert best["diff"] > 2 * best["se"], (name, best)
